@@ -1,0 +1,165 @@
+#pragma once
+// A task as the tool's YAML file (schema version 1, docs/task-format.md) states it, after
+// parsing and validation by io/task_reader.cpp: plain data with SI units (angles in radians;
+// the file gives degrees where its keys say _deg). Every default documented in
+// docs/task-format.md is applied by the parser, so core never guesses.
+#include <Eigen/Core>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/model/robot_model.hpp"
+
+namespace trajopt {
+
+struct SourceLocation {
+  std::string file;
+  int line = 0;    // 1-based; 0 = unknown
+  int column = 0;  // 1-based
+};
+
+struct PoseSpec {
+  Eigen::Vector3d root_position = Eigen::Vector3d(0.0, 0.0, 0.0);  // [m], world
+  Eigen::Vector3d root_rpy = Eigen::Vector3d::Zero();              // roll, pitch, yaw [rad]
+  std::map<std::string, double> joints;  // joint name -> angle [rad] or offset [m]; others 0
+};
+
+struct RobotSpec {
+  std::string urdf;                        // absolute path (resolved against the task file)
+  std::vector<std::string> package_paths;  // absolute folders searched for package://NAME
+  BaseType base = BaseType::Floating;
+  PoseSpec initial;                        // the standing start; velocity zero
+  std::optional<PoseSpec> final;           // optional final pose (velocity zero)
+};
+
+struct HorizonSpec {
+  double duration = 2.0;                   // [s]
+  double dt = 0.01;                        // [s]
+  int frames_per_span = 4;                 // frames per cubic B-spline knot span, >= 2
+  [[nodiscard]] int num_frames() const;    // N + 1 frames t_i = i dt, i = 0..N
+};
+
+struct ContactModelSpec {
+  double stiffness = 2.0e4;                // k_n [N/m]
+  double smoothing = 0.005;                // eps, softplus length [m]
+  double friction = 0.8;                   // mu [-]
+  double friction_smoothing = 0.02;        // eta [m/s]
+  double damping = 0.0;                    // normal damping coefficient [s/m], 0 = off
+};
+
+struct StairsSpec {
+  Eigen::Vector2d start = Eigen::Vector2d(1.0, 0.0);  // first riser's (x, y) [m]
+  double heading = 0.0;                    // direction of ascent, yaw [rad]
+  double step_height = 0.1;                // [m]
+  double step_depth = 0.3;                 // tread depth [m]
+  int num_steps = 5;
+  double smoothing = 0.01;                 // edge rounding length [m]
+};
+
+struct BoxSpec {
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();   // [m]
+  Eigen::Vector3d size = Eigen::Vector3d::Ones();     // full edge lengths [m]
+  double yaw = 0.0;                        // [rad]
+};
+
+struct HeightMapSpec {
+  std::string file;                        // absolute path; CSV grid of heights [m]
+  Eigen::Vector2d origin = Eigen::Vector2d::Zero();   // world (x, y) of sample (0, 0) [m]
+  double cell = 0.05;                      // sample spacing [m]
+};
+
+struct EnvironmentSpec {
+  double ground_height = 0.0;              // [m]
+  double ground_tilt = 0.0;                // slope angle [rad], rising along ground_tilt_heading
+  double ground_tilt_heading = 0.0;        // yaw of the uphill direction [rad]
+  bool ground = true;                      // false removes the plane (free flight)
+  std::vector<StairsSpec> stairs;
+  std::vector<BoxSpec> boxes;
+  std::optional<HeightMapSpec> height_map;
+  ContactModelSpec contact;
+  Eigen::Vector3d gravity = Eigen::Vector3d(0.0, 0.0, -9.81);  // [m/s^2]
+};
+
+struct ListedSphere {
+  std::string link;                        // link or frame name
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  // in that link's frame [m]
+  double radius = 0.02;                    // [m]
+};
+
+struct ContactsSpec {
+  std::vector<std::string> links;          // spheres from these links' collision geometry
+  std::vector<ListedSphere> spheres;       // explicitly listed spheres
+  std::vector<std::pair<std::string, std::string>> self_collision_exclude;
+  bool self_collision = false;
+};
+
+struct Waypoint {
+  double time = 0.0;                       // [s]
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  // world [m]
+};
+
+// One weighted least-squares term. Which fields matter depends on the type; the parser rejects
+// keys a type does not take. Types (docs/task-format.md): torque, root_velocity, com_velocity,
+// root_height, upright, heading, frame_target, nominal_pose, smoothness, torque_limit.
+struct ObjectiveSpec {
+  std::string type;
+  double weight = 1.0;
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();  // root_velocity/com_velocity target [m/s]
+  double yaw_rate = 0.0;                   // root_velocity target turning rate [rad/s]
+  bool has_yaw_rate = false;
+  double height = 0.0;                     // root_height target [m] (file default: initial root z)
+  double yaw = 0.0;                        // heading target [rad] (at the end if yaw_rate given;
+                                           // file default: initial root yaw)
+  std::string frame;                       // frame_target: the link or frame
+  std::vector<Waypoint> waypoints;         // frame_target
+  std::map<std::string, double> joints;    // nominal_pose: joint targets; default the initial pose
+  SourceLocation where;
+};
+
+enum class Device { Cpu, Cuda, Auto };
+
+struct SolverSpec {
+  int max_iterations = 100;
+  double tol_constraint = 1e-3;            // max |C| relative to the body weight [-]
+  double tol_stationarity = 1e-6;          // |grad L| relative to (1 + E)
+  double tol_relative_decrease = 1e-8;     // |dE| / (1 + E)
+  double initial_damping = 1e-3;           // Levenberg-Marquardt gamma
+  Device device = Device::Auto;
+  int threads = 0;                         // 0 = all cores
+  std::string warm_start;                  // absolute path of a result.json, empty = none
+  int seed = 0;                            // for perturbed initial guesses
+  double initial_noise = 0.0;              // std-dev of the noise on initial control points
+};
+
+struct RenderSpec {
+  bool enabled = false;
+  double fps = 30.0;
+  int width = 1280, height = 720;
+  std::string camera = "follow";
+};
+
+struct OutputSpec {
+  std::string directory;                   // absolute; default <working directory>/out/<task name>
+  bool csv = true;
+  bool json = true;
+  RenderSpec render;
+};
+
+struct Task {
+  int schema_version = 1;
+  std::string name;                        // default: the task file's stem
+  std::string description;
+  std::string source;                      // absolute path of the task file
+  RobotSpec robot;
+  HorizonSpec horizon;
+  EnvironmentSpec environment;
+  ContactsSpec contacts;
+  std::vector<ObjectiveSpec> objectives;
+  SolverSpec solver;
+  OutputSpec output;
+  // Where each key path ("robot.initial.joints.FL_hip") was written, for later messages.
+  std::map<std::string, SourceLocation> locations;
+};
+
+}  // namespace trajopt

@@ -1,0 +1,30 @@
+#pragma once
+// A task file made ready to solve: the validated task, its robot model, its contact spheres and
+// its initial (and final) configuration. The one place where io turns a task into core inputs.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/dynamics/contact_spheres.hpp"
+#include "core/model/robot_model.hpp"
+#include "core/task/task.hpp"
+
+namespace trajopt {
+
+struct TaskSetup {
+  Task task;
+  RobotModel model;
+  std::vector<ContactSphere> contacts;
+  Eigen::VectorXd x_initial;
+  std::optional<Eigen::VectorXd> x_final;
+};
+
+// Reads and validates the task (overrides as `key.path=value`), loads its robot with the task's
+// package paths followed by `package_path`, and resolves names. Throws InputError.
+TaskSetup load_task_setup(const std::string& task_path, const std::vector<std::string>& overrides = {},
+                          const std::vector<std::string>& package_path = {});
+
+// The configuration of a pose given by names (unknown names were rejected by validation).
+Eigen::VectorXd pose_configuration(const RobotModel& model, const PoseSpec& pose);
+
+}  // namespace trajopt

@@ -1,0 +1,58 @@
+# One GoogleTest executable per test file, so each suite builds and runs on its own.
+# Tests that need ../shared (real robots) skip with a message when it is absent.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+# KDL by hand: kdl_parser's CMake and pkg-config packages drag in ROS machinery (ament,
+# pluginlib) that a test-only reference does not need.
+pkg_check_modules(OROCOS_KDL QUIET IMPORTED_TARGET orocos-kdl)
+find_library(KDL_PARSER_LIBRARY kdl_parser)
+find_path(KDL_PARSER_INCLUDE_DIR kdl_parser/kdl_parser.hpp)
+set(KDL_FOUND OFF)
+if(OROCOS_KDL_FOUND AND KDL_PARSER_LIBRARY AND KDL_PARSER_INCLUDE_DIR)
+  set(KDL_FOUND ON)
+endif()
+
+set(TRAJOPT_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "The shared folder beside the checkout")
+get_filename_component(TRAJOPT_SHARED_DIR "${TRAJOPT_SHARED_DIR}" ABSOLUTE)
+
+add_library(trajopt_test_support INTERFACE)
+target_compile_definitions(trajopt_test_support INTERFACE
+  TRAJOPT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  TRAJOPT_SHARED_DIR="${TRAJOPT_SHARED_DIR}"
+  TRAJOPT_TRAJOPT_EXE="$<TARGET_FILE:trajopt>")
+target_include_directories(trajopt_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(trajopt_test_support INTERFACE trajopt_io trajopt_core GTest::gtest GTest::gtest_main trajopt_warnings)
+
+function(trajopt_add_test_dir dir)
+  file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/test_*.cpp)
+  foreach(src ${srcs})
+    get_filename_component(name ${src} NAME_WE)
+    set(target ${dir}_${name})
+    add_executable(${target} ${src})
+    target_link_libraries(${target} PRIVATE trajopt_test_support ${ARGN})
+    add_dependencies(${target} trajopt)
+    gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${dir})
+  endforeach()
+endfunction()
+
+trajopt_add_test_dir(core)
+trajopt_add_test_dir(io)
+trajopt_add_test_dir(linalg)
+
+# Independent references used only by tests: KDL's tree solvers.
+if(KDL_FOUND)
+  file(GLOB kdl_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/kdl/test_*.cpp)
+  foreach(src ${kdl_srcs})
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(kdl_${name} ${src})
+    target_include_directories(kdl_${name} SYSTEM PRIVATE ${KDL_PARSER_INCLUDE_DIR})
+    target_link_libraries(kdl_${name} PRIVATE trajopt_test_support PkgConfig::OROCOS_KDL ${KDL_PARSER_LIBRARY})
+    gtest_discover_tests(kdl_${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS kdl)
+  endforeach()
+else()
+  message(WARNING "trajopt: KDL or kdl_parser not found: the KDL reference tests are not built")
+endif()
+
+if(TRAJOPT_HAVE_CUDA)
+  add_subdirectory(gpu)
+endif()

@@ -1,0 +1,51 @@
+#pragma once
+// Shared helpers for the test suites: where the project's and the shared robots are, and a
+// skip with a clear message when ../shared is absent.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace trajopt::testing {
+
+inline std::string source_dir() { return TRAJOPT_SOURCE_DIR; }
+inline std::string shared_robots_dir() { return std::string(TRAJOPT_SHARED_DIR) + "/robots"; }
+inline bool have_shared() {
+  return std::filesystem::is_directory(shared_robots_dir() + "/example-robot-data/robots");
+}
+
+struct RobotCase {
+  std::string name;
+  std::string urdf;    // absolute path
+  bool shared = false; // from ../shared (skipped when absent)
+};
+
+// The project's own robots.
+inline std::vector<RobotCase> own_robots() {
+  std::vector<RobotCase> out;
+  for (const char* n : {"spider", "quadruped", "biped", "hexapod", "humanoid"})
+    out.push_back({n, source_dir() + "/robots/" + n + ".urdf", false});
+  return out;
+}
+
+// Real robots from example-robot-data, by short name.
+inline RobotCase shared_robot(const std::string& name) {
+  const std::string erd = shared_robots_dir() + "/example-robot-data/robots/";
+  if (name == "solo12") return {name, erd + "solo_description/robots/solo12.urdf", true};
+  if (name == "hyq") return {name, erd + "hyq_description/robots/hyq_no_sensors.urdf", true};
+  if (name == "talos_reduced") return {name, erd + "talos_data/robots/talos_reduced.urdf", true};
+  if (name == "ur5") return {name, erd + "ur_description/urdf/ur5_robot.urdf", true};
+  if (name == "bolt") return {name, erd + "bolt_description/robots/bolt.urdf", true};
+  if (name == "a1") return {name, erd + "a1_description/urdf/a1.urdf", true};
+  if (name == "double_pendulum") return {name, erd + "double_pendulum_description/urdf/double_pendulum.urdf", true};
+  return {name, "", true};
+}
+
+#define TRAJOPT_SKIP_IF_NO_SHARED(robot_case)                                                              \
+  do {                                                                                                     \
+    if ((robot_case).shared && !::trajopt::testing::have_shared())                                         \
+      GTEST_SKIP() << "../shared/robots/example-robot-data is absent: skipping " << (robot_case).name;     \
+  } while (0)
+
+}  // namespace trajopt::testing
