@@ -66,4 +66,17 @@ std::vector<ContactSphere> spheres_from_collision(const RobotModel& model, const
   return out;
 }
 
+std::vector<ContactSphere> leaf_contact_spheres(const RobotModel& model) {
+  std::vector<bool> has_child(static_cast<size_t>(model.num_links()), false);
+  for (const Link& l : model.links)
+    if (l.parent >= 0) has_child[static_cast<size_t>(l.parent)] = true;
+  std::vector<ContactSphere> out;
+  for (const Frame& f : model.frames) {
+    if (has_child[static_cast<size_t>(f.link)] || f.link == 0) continue;
+    auto s = spheres_from_collision(model, f.name);
+    out.insert(out.end(), s.begin(), s.end());
+  }
+  return out;
+}
+
 }  // namespace trajopt

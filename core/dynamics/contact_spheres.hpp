@@ -23,4 +23,8 @@ struct ContactSphere {
 // An empty result means the link has no collision geometry.
 std::vector<ContactSphere> spheres_from_collision(const RobotModel& model, const std::string& name);
 
+// Spheres of every link that ends a chain (feet, hands, tools): a task's usual contacts, used
+// when none are named.
+std::vector<ContactSphere> leaf_contact_spheres(const RobotModel& model);
+
 }  // namespace trajopt

@@ -11,6 +11,7 @@
 // a = J_l(w) e_m through the root origin p, v = p x a.
 // Frames are independent: the loop over them is the data-parallel dimension a GPU mirrors.
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <vector>
 
 #include "core/model/robot_model.hpp"

@@ -4,6 +4,7 @@
 // that the second-order terms of the dynamics derivatives need. Below a small angle the
 // coefficient functions switch to their Taylor series, so everything is smooth through w = 0.
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 namespace trajopt::so3 {
 

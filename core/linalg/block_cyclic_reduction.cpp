@@ -187,9 +187,34 @@ void BlockCyclicReduction::solve_in_place(Eigen::Ref<Eigen::MatrixXd> b) {
     throw std::invalid_argument("BlockCyclicReduction::solve: right-hand side has " + std::to_string(b.rows()) +
                                 " rows, the matrix " + std::to_string(size()));
   }
+  if (size() == 0 || b.cols() == 0) return;
+  reserve_rhs(b.cols());
+  // One column takes Eigen's vector kernels, which need no packing buffers (the matrix kernels
+  // allocate them on the heap for large B): a single-RHS solve then allocates nothing.
+  if (b.cols() == 1) {
+    sweep<true>(b);
+  } else {
+    sweep<false>(b);
+  }
+}
+
+namespace {
+
+// Rows start..start+len-1 of a right-hand-side view, as a vector segment when kVector.
+template <bool kVector>
+auto rows_of(StridedMap& m, Index start, Index len) {
+  if constexpr (kVector) {
+    return m.col(0).segment(start, len);
+  } else {
+    return m.middleRows(start, len);
+  }
+}
+
+}  // namespace
+
+template <bool kVector>
+void BlockCyclicReduction::sweep(Eigen::Ref<Eigen::MatrixXd> b) {
   const Index m = b.cols();
-  if (size() == 0 || m == 0) return;
-  reserve_rhs(m);
   const int nt = thread_count();
   const Index B = block_size_;
   const auto rhs = [&](std::size_t k) {
@@ -197,8 +222,8 @@ void BlockCyclicReduction::solve_in_place(Eigen::Ref<Eigen::MatrixXd> b) {
                   : view(rhs_[k], levels_[k].matrix.num_blocks() * B, m);
   };
   StridedMap y = view(odd_, odd_.rows(), m);
+  const auto blk = [B](StridedMap& v, Index d) { return rows_of<kVector>(v, d * B, B); };
   const std::size_t last = levels_.size() - 1;
-
   const auto dB = static_cast<double>(B);
   const double block_flops = 2.0 * dB * dB * static_cast<double>(m);
 
@@ -210,22 +235,22 @@ void BlockCyclicReduction::solve_in_place(Eigen::Ref<Eigen::MatrixXd> b) {
     StridedMap r = rhs(k);
     StridedMap rn = rhs(k + 1);
     for_blocks(nt, dk / 2, block_flops, [&](Index j, int) {
-      y.middleRows(j * B, B) = lu[static_cast<std::size_t>(j)].solve(r.middleRows((2 * j + 1) * B, B));
+      blk(y, j) = lu[static_cast<std::size_t>(j)].solve(blk(r, 2 * j + 1));
     });
     for_blocks(nt, (dk + 1) / 2, 2.0 * block_flops, [&](Index i, int) {
       const Index e = 2 * i;
-      auto out = rn.middleRows(i * B, B);
-      out = r.middleRows(e * B, B);
-      if (e > 0) out.noalias() -= M.lower(e - 1) * y.middleRows((i - 1) * B, B);
-      if (e + 1 < dk) out.noalias() -= M.lower(e).transpose() * y.middleRows(i * B, B);
+      auto out = blk(rn, i);
+      out = blk(r, e);
+      if (e > 0) out.noalias() -= M.lower(e - 1) * blk(y, i - 1);
+      if (e + 1 < dk) out.noalias() -= M.lower(e).transpose() * blk(y, i);
     });
   }
 
   for_blocks(1, 1, 0.0, [&](Index, int) {
     StridedMap r = rhs(last);
-    auto tmp = y.topRows(B);
-    tmp = r.topRows(B);
-    r.topRows(B) = levels_[last].lu.front().solve(tmp);
+    auto tmp = blk(y, 0);
+    tmp = blk(r, 0);
+    blk(r, 0) = levels_[last].lu.front().solve(tmp);
   });
 
   // Backward: even unknowns come from the level above, odd ones from the elimination formula.
@@ -237,15 +262,15 @@ void BlockCyclicReduction::solve_in_place(Eigen::Ref<Eigen::MatrixXd> b) {
     StridedMap rn = rhs(k + 1);
     for_blocks(nt, dk, 1.5 * block_flops, [&](Index d, int) {
       if (d % 2 == 0) {
-        r.middleRows(d * B, B) = rn.middleRows((d / 2) * B, B);
+        blk(r, d) = blk(rn, d / 2);
         return;
       }
       const Index j = d / 2;
-      auto s = y.middleRows(j * B, B);
-      s = r.middleRows(d * B, B);
-      s.noalias() -= M.lower(d - 1) * rn.middleRows(j * B, B);
-      if (d + 1 < dk) s.noalias() -= M.lower(d).transpose() * rn.middleRows((j + 1) * B, B);
-      r.middleRows(d * B, B) = lu[static_cast<std::size_t>(j)].solve(s);
+      auto s = blk(y, j);
+      s = blk(r, d);
+      s.noalias() -= M.lower(d - 1) * blk(rn, j);
+      if (d + 1 < dk) s.noalias() -= M.lower(d).transpose() * blk(rn, j + 1);
+      blk(r, d) = lu[static_cast<std::size_t>(j)].solve(s);
     });
   }
 }

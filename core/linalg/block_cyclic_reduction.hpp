@@ -113,6 +113,8 @@ class BlockCyclicReduction {
   void shape_levels(Index num_blocks, Index block_size);
   void check_block(int level, Index block, double rcond) const;  // throws SingularBlockError
   void reserve_rhs(Index cols);
+  template <bool kVector>
+  void sweep(Eigen::Ref<Eigen::MatrixXd> b);  // the forward and backward passes of solve
 
   BcrOptions options_;
   bool factorized_ = false;
