@@ -14,14 +14,15 @@ std::string problem_summary(const TaskSetup& s) {
   const int n = m.num_coords(), nu = m.num_actuated();
   const int fixed_cp = 2 + (s.x_final ? 2 : 0);
   const int free_cp = Z - fixed_cp;
-  const int constraints = free_cp * (n - nu);
+  const int nc = n - nu;
+  const int constraints = Z * nc;  // one Galerkin projection per control point
   return fmt::format(
       "task '{}': robot '{}' ({} DOF, {} actuated, {} links, {:.3f} kg, {} contact spheres)\n"
       "  horizon {:.3f} s at dt {:.4f} s: {} frames, {} knot spans, {} control points ({} free)\n"
       "  unknowns {}, dynamics constraints {}, objective terms {}, KKT system SBT({}) with {} diagonal blocks",
       s.task.name, m.name, n, nu, m.num_links(), m.total_mass(), s.contacts.size(), s.task.horizon.duration,
       s.task.horizon.dt, frames, spans, Z, free_cp, free_cp * n, constraints, s.task.objectives.size(),
-      2 * n - nu, free_cp);
+      4 * (n + nc), (Z + 3) / 4);
 }
 
 }  // namespace trajopt::app

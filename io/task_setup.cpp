@@ -2,7 +2,9 @@
 
 #include <spdlog/spdlog.h>
 
+#include "core/dynamics/terrain_from_task.hpp"
 #include "core/kinematics/forward_kinematics.hpp"
+#include "io/height_map_reader.hpp"
 #include "core/kinematics/so3.hpp"
 #include "io/input_error.hpp"
 #include "io/task_reader.hpp"
@@ -26,6 +28,22 @@ Eigen::VectorXd pose_configuration(const RobotModel& model, const PoseSpec& pose
     if (c >= model.num_root()) joints.emplace_back(c, value);
   }
   return configuration(model, pose.root_position, pose.root_rpy, joints);
+}
+
+DynamicsModel TaskSetup::dynamics_model() const {
+  DynamicsModel dm;
+  dm.robot = &model;
+  dm.contacts = contacts;
+  dm.terrain = terrain;
+  const ContactModelSpec& c = task.environment.contact;
+  dm.contact.stiffness = c.stiffness;
+  dm.contact.smoothing = c.smoothing;
+  dm.contact.friction = c.friction;
+  dm.contact.friction_smoothing = c.friction_smoothing;
+  dm.contact.damping = c.damping;
+  dm.dt = task.horizon.dt;
+  dm.finalize();
+  return dm;
 }
 
 TaskSetup load_task_setup(const std::string& task_path, const std::vector<std::string>& overrides,
@@ -64,6 +82,9 @@ TaskSetup load_task_setup(const std::string& task_path, const std::vector<std::s
     cs.radius = ls.radius;
     s.contacts.push_back(cs);
   }
+  std::vector<TerrainHeightMap> maps;
+  if (s.task.environment.height_map) maps.push_back(read_height_map(*s.task.environment.height_map));
+  s.terrain = terrain_from_task(s.task.environment, maps);
   s.x_initial = pose_configuration(s.model, s.task.robot.initial);
   if (s.task.robot.final) s.x_final = pose_configuration(s.model, *s.task.robot.final);
   return s;

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "core/dynamics/contact_spheres.hpp"
+#include "core/dynamics/dynamics_model.hpp"
 #include "core/model/robot_model.hpp"
 #include "core/task/task.hpp"
 
@@ -17,6 +18,10 @@ struct TaskSetup {
   std::vector<ContactSphere> contacts;
   Eigen::VectorXd x_initial;
   std::optional<Eigen::VectorXd> x_final;
+  Terrain terrain;                 // the environment, height maps loaded
+
+  // The dynamics inputs of this task (points at `model`: keep the setup alive and unmoved).
+  [[nodiscard]] DynamicsModel dynamics_model() const;
 };
 
 // Reads and validates the task (overrides as `key.path=value`), loads its robot with the task's

@@ -80,8 +80,9 @@ class BlockCyclicReduction {
   void factorize(const SbtMatrix& A);
 
   // x = A^{-1} b for one or several right-hand sides (b is n x m). solve_in_place overwrites b.
-  // Workspace for m columns is kept and grown as needed, so after the first solve with m columns
-  // further solves allocate nothing heavy (factorize sizes it for m = 1). Not safe to call
+  // The level workspaces are kept and grown as needed (factorize sizes them for m = 1), so a
+  // solve with one column allocates nothing at all; with m > 1 columns only Eigen's transient
+  // packing buffers of its matrix kernels remain (heap for large B). Not safe to call
   // concurrently on one object.
   // solve returns the plain type of b: VectorXd for a vector, MatrixXd for a matrix.
   template <typename Derived>

@@ -229,8 +229,8 @@ TEST(BltMatrix, ResizeZerosAndChecksShapes) {
   M.resize(3, 3, 3, 2, 2);
   EXPECT_EQ(M.to_dense().cwiseAbs().maxCoeff(), 0.0);
   EXPECT_THROW(M.resize(3, 3, 0, 2, 2), std::invalid_argument);
-  EXPECT_THROW(M.multiply(MatrixXd::Zero(5, 1)), std::invalid_argument);
-  EXPECT_THROW(M.transpose_multiply(MatrixXd::Zero(5, 1)), std::invalid_argument);
+  EXPECT_THROW((void)M.multiply(MatrixXd::Zero(5, 1)), std::invalid_argument);
+  EXPECT_THROW((void)M.transpose_multiply(MatrixXd::Zero(5, 1)), std::invalid_argument);
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -1,0 +1,99 @@
+#include "core/optim/cpu_backend.hpp"
+
+#include <chrono>
+#include <cmath>
+
+namespace trajopt {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+PointValues values_of(const ProblemEvaluation& e) {
+  PointValues v{e.f, e.c_inf, e.c_l1, std::isfinite(e.f) && std::isfinite(e.c_l1)};
+  return v;
+}
+}  // namespace
+
+CpuBackend::CpuBackend(const TrajectoryProblem& problem) : p_(problem), C_(problem.C0) {
+  BcrOptions o;
+  o.threads = problem.threads;
+  o.min_rcond = 1e-15;
+  bcr_.set_options(o);
+}
+
+PointValues CpuBackend::evaluate() {
+  const auto t0 = Clock::now();
+  evaluate_problem(p_, C_, eval_, true);
+  assembled_gamma_ = -1.0;
+  timings_.evaluate += since(t0);
+  return values_of(eval_);
+}
+
+StepInfo CpuBackend::compute_step(double gamma, double delta) {
+  StepInfo info;
+  auto t0 = Clock::now();
+  if (assembled_gamma_ < 0.0) {
+    assemble_kkt(p_, eval_, gamma, delta, kkt_);
+  } else {
+    redamp_kkt(p_, assembled_gamma_, gamma, kkt_);
+  }
+  assembled_gamma_ = gamma;
+  timings_.assemble += since(t0);
+  t0 = Clock::now();
+  Eigen::VectorXd sol;
+  try {
+    bcr_.factorize(kkt_.K);
+    sol = bcr_.solve(kkt_.rhs);
+  } catch (const std::exception& ex) {
+    timings_.solve += since(t0);
+    info.failure = ex.what();
+    return info;
+  }
+  timings_.solve += since(t0);
+  if (!sol.allFinite()) {
+    info.failure = "the KKT solution is not finite";
+    return info;
+  }
+  split_kkt_solution(p_, sol, dC_, lambda_);
+  const Eigen::Map<const Eigen::VectorXd> dc(dC_.data(), dC_.size());
+  info.ok = true;
+  info.grad_dot_step = kkt_.gradient.dot(dc);
+  info.step_inf = dC_.cwiseAbs().maxCoeff();
+  info.lambda_inf = lambda_.size() ? lambda_.cwiseAbs().maxCoeff() : 0.0;
+  // From the control-point rows of the KKT system, (H + gamma D) dc + A^T lambda = -b, so the
+  // stationarity of the Lagrangian is |b + A^T lambda| = |(H + gamma D) dc|; and the model
+  // decrease of f is -(b^T dc + 1/2 dc^T H dc). Both need (H + gamma D) dc: K times [dc; 0].
+  const int n = p_.n(), b = p_.point_block(), Z = p_.num_control_points();
+  Eigen::VectorXd dc_only = Eigen::VectorXd::Zero(sol.size());
+  for (int j = 0; j < Z; ++j) dc_only.segment(static_cast<Eigen::Index>(j) * b, n) = sol.segment(static_cast<Eigen::Index>(j) * b, n);
+  const Eigen::VectorXd Kdc = kkt_.K.multiply(dc_only);
+  double stat = 0.0, quad = 0.0;
+  for (int j = 0; j < Z; ++j) {
+    if (p_.fixed[static_cast<size_t>(j)]) continue;
+    const Eigen::Index o = static_cast<Eigen::Index>(j) * b;
+    const Eigen::VectorXd dcj = sol.segment(o, n);
+    const Eigen::VectorXd damped = Kdc.segment(o, n);
+    stat = std::max(stat, damped.cwiseAbs().maxCoeff());
+    quad += dcj.dot(damped - gamma * kkt_.damping.segment(static_cast<Eigen::Index>(j) * n, n).cwiseProduct(dcj));
+  }
+  info.stationarity = stat;
+  info.model_decrease = -info.grad_dot_step - 0.5 * quad;
+  return info;
+}
+
+PointValues CpuBackend::trial(double alpha) {
+  const auto t0 = Clock::now();
+  evaluate_problem(p_, C_ + alpha * dC_, trial_eval_, false);
+  timings_.line_search += since(t0);
+  return values_of(trial_eval_);
+}
+
+std::vector<std::pair<std::string, double>> CpuBackend::term_values() const {
+  std::vector<std::pair<std::string, double>> out;
+  for (size_t t = 0; t < p_.terms.size(); ++t)
+    out.emplace_back(p_.terms[t]->name(), t < eval_.term_values.size() ? eval_.term_values[t] : 0.0);
+  return out;
+}
+
+}  // namespace trajopt

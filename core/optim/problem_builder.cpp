@@ -1,0 +1,109 @@
+#include "core/optim/problem_builder.hpp"
+
+#include <cmath>
+#include <random>
+#include <stdexcept>
+
+#include "core/kinematics/so3.hpp"
+
+namespace trajopt {
+
+namespace {
+
+// Frame index nearest to time t, kept where the residual is defined (i >= 2).
+int frame_at(double t, double dt, int F) {
+  return std::clamp(static_cast<int>(std::lround(t / dt)), 2, F - 1);
+}
+
+}  // namespace
+
+TrajectoryProblem build_problem(const ProblemInputs& in) {
+  const Task& task = *in.task;
+  TrajectoryProblem p;
+  p.dynamics = in.dynamics;
+  p.dynamics.finalize();
+  const RobotModel& robot = *p.dynamics.robot;
+  const int n = robot.num_coords(), nr = robot.num_root();
+  const int F = task.horizon.num_frames();
+  p.spline = CubicBSpline(F, CubicBSpline::spans_for(F, task.horizon.frames_per_span));
+  p.constrained = robot.base == BaseType::Floating;
+  p.threads = task.solver.threads;
+  const double dt = task.horizon.dt;
+
+  Eigen::Vector3d guess_velocity = Eigen::Vector3d::Zero();
+  for (const ObjectiveSpec& o : task.objectives) {
+    const double w = o.weight;
+    if (o.type == "torque") {
+      p.terms.push_back(make_torque_term(w, robot));
+    } else if (o.type == "torque_limit") {
+      p.terms.push_back(make_torque_limit_term(w, robot));
+    } else if (o.type == "root_wrench") {
+      if (nr) p.terms.push_back(make_root_wrench_term(w));
+    } else if (o.type == "root_velocity") {
+      p.terms.push_back(make_root_velocity_term(w, o.velocity, o.has_yaw_rate, o.yaw_rate));
+      if (!o.has_yaw_rate) guess_velocity = o.velocity;
+    } else if (o.type == "com_velocity") {
+      p.terms.push_back(make_com_velocity_term(w, o.velocity));
+      guess_velocity = o.velocity;
+    } else if (o.type == "root_height") {
+      p.terms.push_back(make_root_height_term(w, o.height));
+    } else if (o.type == "upright") {
+      p.terms.push_back(make_upright_term(w));
+    } else if (o.type == "heading") {
+      p.terms.push_back(make_heading_term(w, o.yaw, o.has_yaw_rate, o.yaw_rate));
+    } else if (o.type == "frame_target") {
+      std::vector<int> frames;
+      std::vector<Eigen::Vector3d> targets;
+      for (const Waypoint& wp : o.waypoints) {
+        frames.push_back(frame_at(wp.time, dt, F));
+        targets.push_back(wp.position);
+      }
+      p.terms.push_back(make_frame_target_term(w, robot.find_frame(o.frame), frames, targets));
+    } else if (o.type == "nominal_pose") {
+      Eigen::VectorXd q = in.x_initial.tail(n - nr);
+      for (const auto& [name, value] : o.joints) q(robot.find_coord(name) - nr) = value;
+      p.terms.push_back(make_nominal_pose_term(w, q));
+    } else if (o.type == "smoothness") {
+      p.terms.push_back(make_smoothness_term(w, robot));
+    } else {
+      throw std::invalid_argument("unknown objective type '" + o.type + "'");
+    }
+  }
+
+  // Initial guess: the start pose at every control point, the root translated along the target
+  // velocity at the control points' Greville abscissae (their "times").
+  const int Z = p.spline.num_control_points();
+  const int spans = p.spline.num_spans();
+  const double T = task.horizon.duration;
+  p.C0.resize(n, Z);
+  for (int j = 0; j < Z; ++j) {
+    const double u = std::clamp((j - 1.0) / spans, 0.0, 1.0);  // Greville: (t_{j+1}+t_{j+2}+t_{j+3})/3
+    p.C0.col(j) = in.x_initial;
+    if (nr) p.C0.col(j).head<3>() += guess_velocity * (u * T);
+  }
+  if (in.warm_start_frames) {
+    const Eigen::MatrixXd& W = *in.warm_start_frames;
+    if (W.rows() != n) throw std::invalid_argument("warm start: wrong number of coordinates");
+    // Resample to this horizon's frames (nearest earlier frame), then fit control points.
+    Eigen::MatrixXd Xw(n, F);
+    for (int i = 0; i < F; ++i) Xw.col(i) = W.col(std::min<Eigen::Index>(i, W.cols() - 1));
+    p.C0 = p.spline.fit(Xw);
+  }
+  p.fixed.assign(static_cast<size_t>(Z), 0);
+  p.C0.col(0) = p.C0.col(1) = in.x_initial;  // start pose, zero start velocity
+  p.fixed[0] = p.fixed[1] = 1;
+  if (in.x_final) {
+    p.C0.col(Z - 1) = p.C0.col(Z - 2) = *in.x_final;
+    p.fixed[static_cast<size_t>(Z - 1)] = p.fixed[static_cast<size_t>(Z - 2)] = 1;
+  }
+  if (task.solver.initial_noise > 0.0) {
+    std::mt19937 rng(static_cast<unsigned>(task.solver.seed));
+    std::normal_distribution<double> g(0.0, task.solver.initial_noise);
+    for (int j = 0; j < Z; ++j)
+      if (!p.fixed[static_cast<size_t>(j)])
+        for (int a = 0; a < n; ++a) p.C0(a, j) += g(rng);
+  }
+  return p;
+}
+
+}  // namespace trajopt

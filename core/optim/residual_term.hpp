@@ -1,0 +1,59 @@
+#pragma once
+// Objective terms (method.md section 5): E = sum_i |r_i|^2, every r_i a weighted residual of at
+// most three consecutive frames. Each term gives its value and its Jacobians with respect to
+// x_i, x_{i-1} and x_{i-2} side by side (Crocoddyl style), so a new term never touches the solver;
+// tests/core/test_residual_terms.cpp checks every term against central differences.
+#include <Eigen/Core>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/dynamics/dynamics_model.hpp"
+#include "core/dynamics/dynamics_residual.hpp"
+#include "core/kinematics/forward_kinematics.hpp"
+
+namespace trajopt {
+
+// What a term may read at frame i (i >= 2): the configurations, the kinematics of all frames
+// and the dynamics of frame i.
+struct FrameContext {
+  const DynamicsModel& model;
+  const Eigen::MatrixXd& X;
+  const KinematicsBatch& kin;
+  const DynamicsBatch& dyn;
+  int i = 2;
+  [[nodiscard]] double dt() const { return model.dt; }
+  [[nodiscard]] double time() const { return i * model.dt; }
+  [[nodiscard]] int n() const { return model.robot->num_coords(); }
+};
+
+class ResidualTerm {
+ public:
+  virtual ~ResidualTerm() = default;
+  [[nodiscard]] virtual std::string name() const = 0;
+  [[nodiscard]] virtual int rows() const = 0;
+  // Terms may be active at some frames only (a waypoint); inactive frames give zero rows.
+  [[nodiscard]] virtual bool active(int /*i*/) const { return true; }
+  // r: rows(); J: rows() x 3n, the blocks d r / d x_i, d x_{i-1}, d x_{i-2} side by side.
+  virtual void evaluate(const FrameContext& ctx, Eigen::Ref<Eigen::VectorXd> r, Eigen::Ref<Eigen::MatrixXd> J,
+                        bool derivatives) const = 0;
+};
+
+using TermList = std::vector<std::unique_ptr<ResidualTerm>>;
+
+// Factories, one per objective type of the task format (docs/task-format.md).
+std::unique_ptr<ResidualTerm> make_torque_term(double weight, const RobotModel& robot);
+std::unique_ptr<ResidualTerm> make_torque_limit_term(double weight, const RobotModel& robot);
+std::unique_ptr<ResidualTerm> make_root_wrench_term(double weight);
+std::unique_ptr<ResidualTerm> make_root_velocity_term(double weight, const Eigen::Vector3d& velocity, bool has_yaw_rate,
+                                                      double yaw_rate);
+std::unique_ptr<ResidualTerm> make_com_velocity_term(double weight, const Eigen::Vector3d& velocity);
+std::unique_ptr<ResidualTerm> make_root_height_term(double weight, double height);
+std::unique_ptr<ResidualTerm> make_upright_term(double weight);
+std::unique_ptr<ResidualTerm> make_heading_term(double weight, double yaw, bool has_yaw_rate, double yaw_rate);
+std::unique_ptr<ResidualTerm> make_frame_target_term(double weight, int frame, std::vector<int> frames,
+                                                     std::vector<Eigen::Vector3d> targets);
+std::unique_ptr<ResidualTerm> make_nominal_pose_term(double weight, Eigen::VectorXd q_nominal);
+std::unique_ptr<ResidualTerm> make_smoothness_term(double weight, const RobotModel& robot);
+
+}  // namespace trajopt

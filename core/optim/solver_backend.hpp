@@ -1,0 +1,51 @@
+#pragma once
+// The interface between the SQP driver (sqp_solver.hpp) and a backend that holds the iterate and
+// does all the heavy work: evaluation, KKT assembly, BCR and the line-search trials. Only
+// scalars cross it per iteration, so a GPU backend keeps everything on the device; the driver
+// does not know which backend it drives.
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+namespace trajopt {
+
+struct PointValues {
+  double f = 0.0;                   // objective 1/2 sum |r|^2
+  double c_inf = 0.0, c_l1 = 0.0;   // constraint norms [N, N m]
+  bool finite = true;
+};
+
+struct StepInfo {
+  bool ok = false;                  // the KKT solve succeeded
+  std::string failure;              // why not
+  double grad_dot_step = 0.0;       // b^T dc (directional derivative of f)
+  double step_inf = 0.0;            // |dc|_inf
+  double lambda_inf = 0.0;          // |lambda|_inf
+  double stationarity = 0.0;        // |b + A^T lambda|_inf of the new multipliers
+  double model_decrease = 0.0;      // predicted decrease of f by the Gauss-Newton model
+};
+
+struct BackendTimings {             // cumulative seconds
+  double evaluate = 0.0, assemble = 0.0, solve = 0.0, line_search = 0.0;
+};
+
+class SolverBackend {
+ public:
+  virtual ~SolverBackend() = default;
+  [[nodiscard]] virtual std::string name() const = 0;
+  virtual void set_iterate(const Eigen::MatrixXd& C) = 0;   // control points n x Z
+  [[nodiscard]] virtual Eigen::MatrixXd iterate() const = 0;
+  // Evaluates the current iterate with derivatives (for the next step).
+  virtual PointValues evaluate() = 0;
+  // Builds and solves the KKT system at the last evaluate() with damping gamma.
+  virtual StepInfo compute_step(double gamma, double delta) = 0;
+  // Values at iterate + alpha * step (no derivatives).
+  virtual PointValues trial(double alpha) = 0;
+  // iterate += alpha * step.
+  virtual void accept(double alpha) = 0;
+  // Per-term objective values at the last evaluate(), for the log.
+  [[nodiscard]] virtual std::vector<std::pair<std::string, double>> term_values() const = 0;
+  [[nodiscard]] virtual BackendTimings timings() const = 0;
+};
+
+}  // namespace trajopt

@@ -1,0 +1,154 @@
+#include "core/optim/sqp_solver.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+namespace trajopt {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+std::string fmt_g(double v) {
+  std::ostringstream ss;
+  ss.precision(3);
+  ss << v;
+  return ss.str();
+}
+}  // namespace
+
+const char* to_string(SqpStatus s) {
+  switch (s) {
+    case SqpStatus::Converged: return "converged";
+    case SqpStatus::IterationLimit: return "iteration limit";
+    case SqpStatus::Stalled: return "stalled";
+    case SqpStatus::Interrupted: return "interrupted";
+    case SqpStatus::Failed: return "failed";
+  }
+  return "?";
+}
+
+SqpResult solve_sqp(SolverBackend& backend, const SqpOptions& o, const SqpCallbacks& cb) {
+  const auto t_start = Clock::now();
+  SqpResult res;
+  PointValues v = backend.evaluate();
+  if (!v.finite) {
+    res.status = SqpStatus::Failed;
+    res.message = "the initial guess gives a non-finite objective or constraint";
+    return res;
+  }
+  double gamma = o.initial_damping, mu = 0.0;
+  Eigen::MatrixXd best_C = backend.iterate();
+  PointValues best = v;
+  const auto merit = [&](const PointValues& p) { return p.f + mu * p.c_l1; };
+  const auto feasible = [&](const PointValues& p) { return p.c_inf / o.body_weight <= o.tol_constraint; };
+  // Best iterate: feasible beats infeasible; then the lower merit.
+  const auto better = [&](const PointValues& a, const PointValues& b) {
+    if (feasible(a) != feasible(b)) return feasible(a);
+    return merit(a) < merit(b);
+  };
+  int failures = 0;
+  std::string last_failure;
+  for (int k = 1; k <= o.max_iterations; ++k) {
+    if (cb.stop && cb.stop->load()) {
+      res.status = SqpStatus::Interrupted;
+      res.message = "interrupted; the best iterate so far is kept";
+      break;
+    }
+    const auto t_iter = Clock::now();
+    IterationRecord rec;
+    rec.iteration = k;
+    const StepInfo step = backend.compute_step(gamma, o.delta);
+    res.iterations = k;
+    if (!step.ok) {
+      last_failure = "KKT solve failed (" + step.failure + ")";
+      gamma = std::min(gamma * 10.0, o.max_damping);
+      if (++failures > 8 || gamma >= o.max_damping) {
+        res.status = SqpStatus::Failed;
+        res.message = last_failure + " and more damping did not help";
+        break;
+      }
+      continue;
+    }
+    if (feasible(v) && step.stationarity / (1.0 + v.f) <= o.tol_stationarity) {
+      res.status = SqpStatus::Converged;
+      res.message = "constraints within tolerance and stationary (|grad L| " + fmt_g(step.stationarity) + ")";
+      break;
+    }
+    mu = std::max(mu, 1.1 * step.lambda_inf + 1e-12);
+    const double phi0 = merit(v);
+    const double dphi = step.grad_dot_step - mu * v.c_l1;
+    double alpha = 1.0, phit = phi0;
+    PointValues t;
+    bool accepted = false;
+    int trials = 0;
+    if (dphi < 0.0) {
+      for (; alpha >= o.min_step; alpha *= 0.5) {
+        ++trials;
+        t = backend.trial(alpha);
+        phit = merit(t);
+        if (t.finite && phit <= phi0 + o.armijo * alpha * dphi) {
+          accepted = true;
+          break;
+        }
+      }
+    }
+    rec.line_search_trials = trials;
+    if (!accepted) {
+      last_failure = dphi >= 0.0 ? "the step is not a descent direction of the merit function"
+                                 : "the line search found no decrease of the merit function";
+      gamma = std::min(gamma * 10.0, o.max_damping);
+      if (++failures > 8 || gamma >= o.max_damping) {
+        res.status = SqpStatus::Stalled;
+        res.message = "stalled: " + last_failure + " (damping " + fmt_g(gamma) + ", |C| " + fmt_g(v.c_inf) + " N)";
+        break;
+      }
+      continue;
+    }
+    failures = 0;
+    const double f_prev = v.f;
+    backend.accept(alpha);
+    v = backend.evaluate();
+    gamma = alpha >= 1.0 ? std::max(gamma / 3.0, o.min_damping) : std::min(gamma * (alpha < 0.25 ? 4.0 : 2.0), o.max_damping);
+    rec.f = v.f;
+    rec.c_inf = v.c_inf;
+    rec.merit = merit(v);
+    rec.step_inf = alpha * step.step_inf;
+    rec.alpha = alpha;
+    rec.damping = gamma;
+    rec.stationarity = step.stationarity;
+    rec.ratio = (phi0 - phit) / std::max(1e-300, -alpha * dphi);
+    rec.seconds = since(t_iter);
+    res.history.push_back(rec);
+    if (cb.on_iteration) cb.on_iteration(rec);
+    if (better(v, best)) {
+      best = v;
+      best_C = backend.iterate();
+    }
+    if (feasible(v) && std::abs(f_prev - v.f) / (1.0 + f_prev) <= o.tol_relative_decrease) {
+      res.status = SqpStatus::Converged;
+      res.message = "constraints within tolerance and the objective stopped decreasing";
+      break;
+    }
+    if (k == o.max_iterations) {
+      res.status = SqpStatus::IterationLimit;
+      res.message = "iteration limit reached with |C| " + fmt_g(v.c_inf / o.body_weight) + " of the body weight" +
+                    (feasible(v) ? " (feasible; the objective was still decreasing)" : " (constraints not met)");
+    }
+  }
+  if (res.iterations == 0) {
+    res.status = SqpStatus::IterationLimit;
+    res.message = "no iterations were allowed";
+  }
+  if (res.status != SqpStatus::Converged && better(best, v)) backend.set_iterate(best_C);
+  if (res.status != SqpStatus::Converged) v = better(best, v) ? best : v;
+  if (better(best, v)) v = best;
+  res.f = v.f;
+  res.c_inf = v.c_inf;
+  res.seconds = since(t_start);
+  return res;
+}
+
+}  // namespace trajopt

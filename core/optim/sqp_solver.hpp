@@ -1,0 +1,60 @@
+#pragma once
+// The Gauss-Newton SQP loop (method.md section 6, the paper's Algorithm 1): at each iteration a
+// KKT step from the backend, Levenberg-Marquardt damping, and a backtracking line search on the
+// l1 merit phi = f + mu |C|_1, which acts on the whole step (the linearized constraints, not the
+// damping, set the step's length: pitfall (c) of method.md). Stops on constraint violation,
+// stationarity and relative decrease, on the iteration limit, on a stalled line search, or when
+// asked to (Ctrl-C); always keeps the best iterate.
+#include <atomic>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "core/optim/solver_backend.hpp"
+
+namespace trajopt {
+
+struct SqpOptions {
+  int max_iterations = 100;
+  double tol_constraint = 1e-3;         // |C|_inf / (m g)
+  double tol_stationarity = 1e-6;       // |b + A^T lambda|_inf / (1 + f)
+  double tol_relative_decrease = 1e-8;  // |f_k - f_{k+1}| / (1 + f_k)
+  double initial_damping = 1e-3;
+  double min_damping = 1e-12, max_damping = 1e10;
+  double delta = 1e-9;                  // multiplier regularization
+  double armijo = 1e-4;
+  double min_step = 1e-4;               // smallest line-search fraction tried
+  double body_weight = 1.0;             // m g [N], scales the constraint tolerance
+};
+
+struct IterationRecord {
+  int iteration = 0;
+  double f = 0.0, c_inf = 0.0, merit = 0.0;
+  double step_inf = 0.0, alpha = 0.0, damping = 0.0, stationarity = 0.0;
+  double ratio = 0.0;                   // actual over predicted decrease of the merit
+  double seconds = 0.0;                 // wall time of the iteration
+  int line_search_trials = 0;
+};
+
+enum class SqpStatus { Converged, IterationLimit, Stalled, Interrupted, Failed };
+
+struct SqpResult {
+  SqpStatus status = SqpStatus::Failed;
+  std::string message;                  // what converged or what stalled
+  int iterations = 0;
+  double f = 0.0, c_inf = 0.0;          // of the best iterate
+  std::vector<IterationRecord> history;
+  double seconds = 0.0;
+};
+
+struct SqpCallbacks {
+  std::function<void(const IterationRecord&)> on_iteration;  // after every iteration
+  const std::atomic<bool>* stop = nullptr;                    // set to ask for a clean stop
+};
+
+// Runs from the backend's current iterate; on return the backend holds the best iterate.
+SqpResult solve_sqp(SolverBackend& backend, const SqpOptions& options, const SqpCallbacks& callbacks = {});
+
+const char* to_string(SqpStatus s);
+
+}  // namespace trajopt
