@@ -113,15 +113,7 @@ Runner add_inspect(CLI::App& app) {
       uo.package_path = opt->package_path;
       const RobotModel m = load_robot(opt->path, opt->fixed ? BaseType::Fixed : BaseType::Floating, uo);
       // Without a task, list the spheres on links that end a chain (feet, hands): the usual contacts.
-      std::vector<bool> has_child(static_cast<size_t>(m.num_links()), false);
-      for (const Link& l : m.links)
-        if (l.parent >= 0) has_child[static_cast<size_t>(l.parent)] = true;
-      std::vector<ContactSphere> spheres;
-      for (const Frame& f : m.frames) {
-        if (has_child[static_cast<size_t>(f.link)] || f.link == 0) continue;
-        auto s = spheres_from_collision(m, f.name);
-        spheres.insert(spheres.end(), s.begin(), s.end());
-      }
+      const std::vector<ContactSphere> spheres = leaf_contact_spheres(m);
       j = describe(m, spheres, Eigen::VectorXd::Zero(m.num_coords()));
     }
     if (opt->json)

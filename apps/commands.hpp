@@ -9,6 +9,8 @@ using Runner = std::function<int()>;
 
 Runner add_inspect(CLI::App& app);
 Runner add_validate(CLI::App& app);
+Runner add_bench_dynamics(CLI::App& app);
 Runner add_run(CLI::App& app);
+Runner add_simulate(CLI::App& app);
 
 }  // namespace trajopt::app

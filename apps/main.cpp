@@ -29,6 +29,9 @@ int main(int argc, char** argv) {
   sub("inspect", "Print a robot's (URDF) or a task's model: DOFs, links, masses, contacts, limits",
       app::add_inspect);
   sub("validate", "Check a task file and its robot without solving", app::add_validate);
+  sub("bench-dynamics", "Time the CPU dynamics stages (kinematics, residual, derivatives) per frame and link",
+      app::add_bench_dynamics);
+  sub("simulate", "Simulate a task's robot forward through the dynamics and write the trajectory", app::add_simulate);
 
   try {
     app.parse(argc, argv);

@@ -47,6 +47,23 @@ XmlIndex check_xml(const std::string& path, const std::string& text, MimicPolicy
       if (name.empty()) throw InputError(path, e->GetLineNum(), 0, "<link>", "a link without a name");
       if (!index.link_line.emplace(name, e->GetLineNum()).second)
         throw InputError(path, e->GetLineNum(), 0, "link '" + name + "'", "is defined twice");
+      // urdfdom drops an unparsable <inertial> with a log line and carries on; refuse it here.
+      if (const auto* in = e->FirstChildElement("inertial")) {
+        const auto number = [&](const tinyxml2::XMLElement* el, const char* attr, const char* what) {
+          if (el == nullptr || el->Attribute(attr) == nullptr) return;
+          const std::string txt = el->Attribute(attr);
+          char* end = nullptr;
+          const double v = std::strtod(txt.c_str(), &end);
+          if (end == txt.c_str() || *end != '\0' || !std::isfinite(v))
+            throw InputError(path, e->GetLineNum(), 0, "link '" + name + "'",
+                             std::string(what) + " '" + attr + "' (line " + std::to_string(el->GetLineNum()) +
+                                 ") is not a finite number: '" + txt + "'");
+          if (std::string(what) == "mass" && v < 0.0)
+            throw InputError(path, e->GetLineNum(), 0, "link '" + name + "'", "negative mass " + txt);
+        };
+        number(in->FirstChildElement("mass"), "value", "mass");
+        for (const char* a : {"ixx", "ixy", "ixz", "iyy", "iyz", "izz"}) number(in->FirstChildElement("inertia"), a, "inertia");
+      }
     } else if (tag == "joint") {
       const std::string where = "joint '" + name + "'";
       if (name.empty()) throw InputError(path, e->GetLineNum(), 0, "<joint>", "a joint without a name");
@@ -78,6 +95,23 @@ XmlIndex check_xml(const std::string& path, const std::string& text, MimicPolicy
         throw InputError(path, e->GetLineNum(), 0, where, "connects link '" + c + "' to itself");
     }
   }
+  // One tree: exactly one link without a parent joint.
+  std::vector<std::string> roots;
+  for (const auto& [link, line] : index.link_line)
+    if (!parent_joint_of.count(link)) roots.push_back(link);
+  if (roots.empty()) {
+    std::string names;
+    for (const auto& [child, joint] : parent_joint_of) names += (names.empty() ? "" : ", ") + joint + " -> " + child;
+    throw InputError(path, robot->GetLineNum(), 0, "<robot>",
+                     "every link has a parent joint (" + names + "): the joints form a kinematic loop");
+  }
+  if (roots.size() > 1)
+    throw InputError(path, index.link_line.at(roots[1]), 0, "link '" + roots[1] + "'",
+                     "has no parent joint, nor has link '" + roots[0] + "': the links form " + std::to_string(roots.size()) +
+                         " separate trees, a robot must be one");
+  for (const auto& [child, joint] : parent_joint_of)
+    if (!index.link_line.count(child))
+      throw InputError(path, index.joint_line.at(joint), 0, "joint '" + joint + "'", "child link '" + child + "' is not defined");
   return index;
 }
 

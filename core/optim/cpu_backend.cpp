@@ -3,6 +3,8 @@
 #include <chrono>
 #include <cmath>
 
+#include "core/linalg/iterative_refinement.hpp"
+
 namespace trajopt {
 
 namespace {
@@ -18,7 +20,9 @@ PointValues values_of(const ProblemEvaluation& e) {
 CpuBackend::CpuBackend(const TrajectoryProblem& problem) : p_(problem), C_(problem.C0) {
   BcrOptions o;
   o.threads = problem.threads;
-  o.min_rcond = 1e-15;
+  // Quasi-definite KKT blocks are legitimately ill-conditioned (damped H against -delta I);
+  // only exactly singular or non-finite pivots are failures here.
+  o.min_rcond = 0.0;
   bcr_.set_options(o);
 }
 
@@ -44,7 +48,7 @@ StepInfo CpuBackend::compute_step(double gamma, double delta) {
   Eigen::VectorXd sol;
   try {
     bcr_.factorize(kkt_.K);
-    sol = bcr_.solve(kkt_.rhs);
+    sol = solve_refined(bcr_, kkt_.K, kkt_.rhs).x;
   } catch (const std::exception& ex) {
     timings_.solve += since(t0);
     info.failure = ex.what();

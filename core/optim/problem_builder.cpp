@@ -40,7 +40,8 @@ TrajectoryProblem build_problem(const ProblemInputs& in) {
     } else if (o.type == "root_wrench") {
       if (nr) p.terms.push_back(make_root_wrench_term(w));
     } else if (o.type == "root_velocity") {
-      p.terms.push_back(make_root_velocity_term(w, o.velocity, o.has_yaw_rate, o.yaw_rate));
+      const double yaw0 = nr ? so3::to_rpy(so3::exp(in.x_initial.segment<3>(3))).z() : 0.0;
+      p.terms.push_back(make_root_velocity_term(w, o.velocity, o.has_yaw_rate, o.yaw_rate, yaw0));
       if (!o.has_yaw_rate) guess_velocity = o.velocity;
     } else if (o.type == "com_velocity") {
       p.terms.push_back(make_com_velocity_term(w, o.velocity));
@@ -73,11 +74,10 @@ TrajectoryProblem build_problem(const ProblemInputs& in) {
   // Initial guess: the start pose at every control point, the root translated along the target
   // velocity at the control points' Greville abscissae (their "times").
   const int Z = p.spline.num_control_points();
-  const int spans = p.spline.num_spans();
   const double T = task.horizon.duration;
   p.C0.resize(n, Z);
   for (int j = 0; j < Z; ++j) {
-    const double u = std::clamp((j - 1.0) / spans, 0.0, 1.0);  // Greville: (t_{j+1}+t_{j+2}+t_{j+3})/3
+    const double u = p.spline.greville(j);
     p.C0.col(j) = in.x_initial;
     if (nr) p.C0.col(j).head<3>() += guess_velocity * (u * T);
   }

@@ -45,8 +45,9 @@ using TermList = std::vector<std::unique_ptr<ResidualTerm>>;
 std::unique_ptr<ResidualTerm> make_torque_term(double weight, const RobotModel& robot);
 std::unique_ptr<ResidualTerm> make_torque_limit_term(double weight, const RobotModel& robot);
 std::unique_ptr<ResidualTerm> make_root_wrench_term(double weight);
+// With a yaw rate the target velocity is given in the heading frame psi(t) = initial_yaw + rate t.
 std::unique_ptr<ResidualTerm> make_root_velocity_term(double weight, const Eigen::Vector3d& velocity, bool has_yaw_rate,
-                                                      double yaw_rate);
+                                                      double yaw_rate, double initial_yaw);
 std::unique_ptr<ResidualTerm> make_com_velocity_term(double weight, const Eigen::Vector3d& velocity);
 std::unique_ptr<ResidualTerm> make_root_height_term(double weight, double height);
 std::unique_ptr<ResidualTerm> make_upright_term(double weight);

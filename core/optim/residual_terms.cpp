@@ -87,8 +87,8 @@ class RootWrenchTerm final : public ResidualTerm {
 // omega_z = vee(R_i R_{i-1}^T)_z / dt [rad/s] against it as a fourth row.
 class RootVelocityTerm final : public ResidualTerm {
  public:
-  RootVelocityTerm(double w, Vector3d v, bool has_rate, double rate)
-      : sw_(std::sqrt(w)), v_(std::move(v)), has_rate_(has_rate), rate_(rate) {}
+  RootVelocityTerm(double w, Vector3d v, bool has_rate, double rate, double yaw0)
+      : sw_(std::sqrt(w)), v_(std::move(v)), has_rate_(has_rate), rate_(rate), yaw0_(yaw0) {}
   std::string name() const override { return "root_velocity"; }
   int rows() const override { return has_rate_ ? 4 : 3; }
   void evaluate(const FrameContext& c, Eigen::Ref<Eigen::VectorXd> r, Eigen::Ref<Eigen::MatrixXd> J,
@@ -97,8 +97,7 @@ class RootVelocityTerm final : public ResidualTerm {
     const double dt = c.dt();
     Vector3d target = v_;
     if (has_rate_) {
-      const double yaw0 = so3::to_rpy(c.kin.rot(0, 0)).z();
-      const double psi = yaw0 + rate_ * c.time();
+      const double psi = yaw0_ + rate_ * c.time();
       target = Eigen::AngleAxisd(psi, Vector3d::UnitZ()) * v_;
     }
     r.head<3>() = sw_ * ((c.X.col(c.i).head<3>() - c.X.col(c.i - 1).head<3>()) / dt - target);
@@ -126,7 +125,7 @@ class RootVelocityTerm final : public ResidualTerm {
   double sw_;
   Vector3d v_;
   bool has_rate_;
-  double rate_;
+  double rate_, yaw0_;
 };
 
 // First moment of every subtree in the world, S1_k = sum (R s + m t), and subtree masses.
@@ -330,8 +329,8 @@ std::unique_ptr<ResidualTerm> make_torque_limit_term(double weight, const RobotM
 }
 std::unique_ptr<ResidualTerm> make_root_wrench_term(double weight) { return std::make_unique<RootWrenchTerm>(weight); }
 std::unique_ptr<ResidualTerm> make_root_velocity_term(double weight, const Eigen::Vector3d& velocity, bool has_yaw_rate,
-                                                      double yaw_rate) {
-  return std::make_unique<RootVelocityTerm>(weight, velocity, has_yaw_rate, yaw_rate);
+                                                      double yaw_rate, double initial_yaw) {
+  return std::make_unique<RootVelocityTerm>(weight, velocity, has_yaw_rate, yaw_rate, initial_yaw);
 }
 std::unique_ptr<ResidualTerm> make_com_velocity_term(double weight, const Eigen::Vector3d& velocity) {
   return std::make_unique<ComVelocityTerm>(weight, velocity);

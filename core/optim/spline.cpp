@@ -42,6 +42,10 @@ CubicBSpline::CubicBSpline(int num_frames, int spans) : frames_(num_frames), spa
   }
 }
 
+double CubicBSpline::greville(int j) const {
+  return (knot(j + 1, spans_) + knot(j + 2, spans_) + knot(j + 3, spans_)) / (3.0 * spans_);
+}
+
 Eigen::MatrixXd CubicBSpline::evaluate(const Eigen::MatrixXd& C) const {
   Eigen::MatrixXd X(C.rows(), frames_);
   for (int i = 0; i < frames_; ++i) {

@@ -22,6 +22,9 @@ class CubicBSpline {
   // Row i of S: the first control point index and the 4 weights (c_first .. c_first+3).
   [[nodiscard]] int first(int i) const { return first_[static_cast<size_t>(i)]; }
   [[nodiscard]] const std::array<double, 4>& weights(int i) const { return w_[static_cast<size_t>(i)]; }
+  // Greville abscissa of control point j as a fraction of the horizon: where the spline
+  // "is" c_j; a line of control points at these abscissae gives a line of frames.
+  [[nodiscard]] double greville(int j) const;
   // Frames from control points: X (n x frames) = C (n x Z) S^T.
   [[nodiscard]] Eigen::MatrixXd evaluate(const Eigen::MatrixXd& C) const;
   // The dense basis matrix S (frames x Z), for tests and small problems.

@@ -1,0 +1,141 @@
+// `trajopt simulate TASK [--torques FILE.csv | --hold] [--duration S] [--out DIR] [--set k=v]...`:
+// runs the task's robot forward through the discrete dynamics (core/sim/simulator.hpp) from its
+// initial pose at rest, with zero torques, a PD hold of the initial pose or a torque table, and
+// writes trajectory.csv / result.json like `run` does.
+#include <spdlog/spdlog.h>
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "apps/commands.hpp"
+#include "apps/exit_codes.hpp"
+#include "core/sim/simulator.hpp"
+#include "io/input_error.hpp"
+#include "io/result_reader.hpp"
+#include "io/result_writer.hpp"
+#include "io/task_setup.hpp"
+
+namespace trajopt::app {
+
+namespace {
+
+nlohmann::json vec(const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
+
+}  // namespace
+
+Runner add_simulate(CLI::App& app) {
+  struct Options {
+    std::string task, torques, out;
+    bool hold = false;
+    double duration = 0.0, kp = -1.0, kd = -1.0;
+    std::vector<std::string> overrides, package_path;
+  };
+  auto opt = std::make_shared<Options>();
+  app.add_option("task", opt->task, "Task file (.yaml)")->required();
+  CLI::Option* torques = app.add_option(
+      "--torques", opt->torques,
+      "CSV of joint torques [N m]: columns named by joint (or tau_<joint>), optional time [s]; a trajopt "
+      "trajectory.csv works as it is");
+  CLI::Option* hold = app.add_flag("--hold", opt->hold, "Hold the initial pose with PD joint torques");
+  torques->excludes(hold);
+  app.add_option("--kp", opt->kp, "PD hold stiffness [N m/rad] for every joint (default 10 x total mass)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--kd", opt->kd, "PD hold damping [N m s/rad] for every joint (default 0.5 x total mass)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--duration", opt->duration, "Simulated time [s] (default the task's horizon.duration)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--out", opt->out, "Output directory (overrides output.directory)");
+  app.add_option("--set", opt->overrides, "Override a task key: key.path=value (repeatable)");
+  app.add_option("--package-path", opt->package_path, "Folders holding ROS packages for package:// URIs");
+
+  return [opt]() {
+    const TaskSetup setup = load_task_setup(opt->task, opt->overrides, opt->package_path);
+    const DynamicsModel dm = setup.dynamics_model();
+    const RobotModel& model = setup.model;
+    const double dt = dm.dt;
+    const double duration = opt->duration > 0.0 ? opt->duration : setup.task.horizon.duration;
+    const double steps = duration / dt;
+    if (std::abs(steps - std::round(steps)) > 1e-6 * std::max(1.0, steps) || std::round(steps) < 2.0 ||
+        steps > 1e6)
+      throw InputError("--duration", "",
+                       fmt::format("{} s must be a whole number, at least 2 and at most 1e6, of time steps dt = {} s",
+                                   duration, dt));
+    const int frames = static_cast<int>(std::llround(steps)) + 1;
+
+    TorqueSource source;
+    std::string mode = "zero";
+    if (opt->hold) {
+      PdGains gains = default_pd_gains(model);
+      if (opt->kp >= 0.0) gains.kp.setConstant(opt->kp);
+      if (opt->kd >= 0.0) gains.kd.setConstant(opt->kd);
+      source = TorqueSource::pd_hold(setup.x_initial, gains);
+      mode = "pd_hold";
+    } else if (!opt->torques.empty()) {
+      source = TorqueSource::from_table(read_torque_table(opt->torques, model, dt));
+      mode = "table";
+    }
+    if (!opt->hold && (opt->kp >= 0.0 || opt->kd >= 0.0))
+      throw InputError("--kp/--kd", "", "the PD gains apply only with --hold");
+
+    SimulatorOptions so;
+    so.threads = setup.task.solver.threads;
+    Simulator simulator(dm, source, so);
+    Simulation sim;
+    try {
+      sim = simulator.run(setup.x_initial, setup.x_initial, frames);
+    } catch (const SimulationError& e) {
+      spdlog::error("{}: {}", opt->task, e.what());
+      return exit_code::kInternalError;
+    }
+    const Trajectory& tr = sim.trajectory;
+    const SimulationStats& st = sim.stats;
+
+    nlohmann::json torques_info = {{"mode", mode}};
+    if (mode == "pd_hold") {
+      torques_info["kp"] = vec(simulator.gains().kp);
+      torques_info["kd"] = vec(simulator.gains().kd);
+      torques_info["reference"] = "initial pose";
+    }
+    if (mode == "table") {
+      torques_info["file"] = opt->torques;
+      torques_info["joints"] = source.table.joints;
+      torques_info["rows"] = source.table.tau.rows();
+    }
+    const nlohmann::json info = {
+        {"method", "simulate"},
+        {"integrator", "implicit discrete dynamics FD_i(x_i; x_{i-1}, x_{i-2}) = [0; u_i] (method.md section 2), "
+                       "Newton with backtracking line search"},
+        {"duration", duration},
+        {"dt", dt},
+        {"frames", frames},
+        {"torques", torques_info},
+        {"tolerance", so.tolerance},
+        {"max_iterations", so.max_iterations},
+        {"newton",
+         {{"total_iterations", st.total_iterations},
+          {"mean_iterations", st.frames ? static_cast<double>(st.total_iterations) / st.frames : 0.0},
+          {"max_iterations", st.max_iterations},
+          {"backtracks", st.backtracks},
+          {"max_residual", st.max_residual},
+          {"weight_scale", st.weight_scale}}},
+        {"history", {{"iterations", st.iterations}, {"residual", st.residual}}},
+        {"wall_time", st.wall_time},
+    };
+    const std::string out = opt->out.empty() ? setup.task.output.directory : opt->out;
+    write_result(out, setup, tr, info, setup.task.output.csv, setup.task.output.json);
+
+    double max_pen = 0.0;
+    for (double p : tr.penetration) max_pen = std::max(max_pen, p);
+    const int last = tr.num_frames() - 1;
+    const std::string height = model.base == BaseType::Floating
+                                   ? fmt::format("final root height {:.4f} m", tr.X(2, last))
+                                   : fmt::format("final COM height {:.4f} m", tr.com(2, last));
+    spdlog::info("{}: simulated {} frames ({} s, dt {} s, torques {}) in {:.3f} s ({} Newton iterations): max "
+                 "penetration {:.2f} mm, {}; wrote {}",
+                 setup.task.name, frames, duration, dt, mode, st.wall_time, st.total_iterations, 1e3 * max_pen, height,
+                 out);
+    return exit_code::kSuccess;
+  };
+}
+
+}  // namespace trajopt::app

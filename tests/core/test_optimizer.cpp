@@ -1,0 +1,222 @@
+// The optimizer's derivatives and linear algebra on a real (small) problem: every objective
+// term's Jacobian, the projected gradient b = S^T J^T r, H = S^T J^T J S and the constraint
+// Jacobian A of the assembled KKT system against central differences, and BCR on that KKT
+// system against a dense LU.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <random>
+
+#include "core/linalg/block_cyclic_reduction.hpp"
+#include "core/linalg/iterative_refinement.hpp"
+#include "core/optim/kkt_assembly.hpp"
+#include "core/optim/problem_builder.hpp"
+#include "core/optim/problem_evaluation.hpp"
+#include "io/urdf_reader.hpp"
+#include "test_support.hpp"
+
+namespace trajopt {
+namespace {
+
+struct SmallProblem {
+  RobotModel robot;
+  Task task;
+  TrajectoryProblem problem;
+  Eigen::MatrixXd C;  // a perturbed iterate
+};
+
+std::unique_ptr<SmallProblem> make_small_problem(bool with_final) {
+  auto sp = std::make_unique<SmallProblem>();
+  sp->robot = load_robot(testing::source_dir() + "/robots/spider.urdf", BaseType::Floating);
+  Task& t = sp->task;
+  t.horizon.duration = 0.2;
+  t.horizon.dt = 0.01;
+  t.horizon.frames_per_span = 2;
+  const auto add = [&](const std::string& type, double w) -> ObjectiveSpec& {
+    ObjectiveSpec o;
+    o.type = type;
+    o.weight = w;
+    t.objectives.push_back(o);
+    return t.objectives.back();
+  };
+  add("torque", 1e-2);
+  add("torque_limit", 1.0);
+  add("root_wrench", 1e-3);
+  auto& rv = add("root_velocity", 3.0);
+  rv.velocity = {0.4, 0.1, 0.0};
+  rv.has_yaw_rate = true;
+  rv.yaw_rate = 0.3;
+  add("com_velocity", 2.0).velocity = {0.3, 0.0, 0.0};
+  add("root_height", 10.0).height = 0.08;
+  add("upright", 4.0);
+  auto& hd = add("heading", 2.0);
+  hd.yaw = 0.1;
+  hd.has_yaw_rate = true;
+  hd.yaw_rate = 0.2;
+  auto& ft = add("frame_target", 5.0);
+  ft.frame = "FL_foot";
+  ft.waypoints = {{0.1, {0.2, 0.15, 0.0}}, {0.18, {0.25, 0.15, 0.02}}};
+  add("nominal_pose", 0.5);
+  add("smoothness", 1e-5);
+
+  ProblemInputs in;
+  in.task = &t;
+  in.dynamics.robot = &sp->robot;
+  in.dynamics.contacts = leaf_contact_spheres(sp->robot);
+  in.dynamics.dt = t.horizon.dt;
+  in.dynamics.contact.damping = 0.2;
+  const int n = sp->robot.num_coords();
+  Eigen::VectorXd x0 = Eigen::VectorXd::Zero(n);
+  x0(2) = 0.07;
+  for (int j = 6; j < n; j += 3) {
+    x0(j + 1) = -0.6;
+    x0(j + 2) = 1.7;
+  }
+  in.x_initial = x0;
+  if (with_final) {
+    Eigen::VectorXd xf = x0;
+    xf(0) = 0.05;
+    in.x_final = xf;
+  }
+  sp->problem = build_problem(in);
+  std::mt19937 rng(3);
+  std::normal_distribution<double> g(0.0, 0.02);
+  sp->C = sp->problem.C0;
+  for (int j = 0; j < sp->problem.num_control_points(); ++j)
+    if (!sp->problem.fixed[static_cast<size_t>(j)])
+      for (int a = 0; a < n; ++a) sp->C(a, j) += g(rng);
+  return sp;
+}
+
+// All residuals stacked (frames 2..F-1) and the Galerkin constraints, as functions of C.
+Eigen::VectorXd stacked_residual(const TrajectoryProblem& p, const Eigen::MatrixXd& C, Eigen::VectorXd* Cg) {
+  ProblemEvaluation e;
+  evaluate_problem(p, C, e, false);
+  if (Cg) *Cg = Eigen::Map<const Eigen::VectorXd>(e.Cg.data(), e.Cg.size());
+  return Eigen::Map<const Eigen::VectorXd>(e.r.data(), e.r.size());
+}
+
+TEST(Optimizer, EveryTermJacobianMatchesCentralDifferences) {
+  auto sp = make_small_problem(false);
+  const TrajectoryProblem& p = sp->problem;
+  const int n = p.n(), F = p.num_frames();
+  ProblemEvaluation e;
+  evaluate_problem(p, sp->C, e, true);
+  const Eigen::MatrixXd X = e.X;
+  // Perturb frames directly: a term at frame i depends on x_i, x_{i-1}, x_{i-2}.
+  const auto residual_at = [&](const Eigen::MatrixXd& Xp, int i) {
+    KinematicsBatch kin;
+    forward_kinematics(*p.dynamics.robot, Xp, kin, 1);
+    DynamicsBatch dyn;
+    evaluate_dynamics(p.dynamics, Xp, kin, dyn, false, 1);
+    FrameContext ctx{p.dynamics, Xp, kin, dyn, i};
+    Eigen::VectorXd r(e.m);
+    int row = 0;
+    Eigen::MatrixXd scratch;
+    for (const auto& term : p.terms) {
+      scratch.resize(term->rows(), 3 * n);
+      term->evaluate(ctx, r.segment(row, term->rows()), scratch, false);
+      row += term->rows();
+    }
+    return r;
+  };
+  const double h = 1e-6;
+  for (int i : {2, 10, F - 1}) {
+    const Eigen::MatrixXd J = e.jac(i, n);
+    Eigen::MatrixXd Jfd(e.m, 3 * n);
+    for (int s = 0; s < 3; ++s)
+      for (int l = 0; l < n; ++l) {
+        Eigen::MatrixXd Xp = X, Xm = X;
+        Xp(l, i - s) += h;
+        Xm(l, i - s) -= h;
+        Jfd.col(s * n + l) = (residual_at(Xp, i) - residual_at(Xm, i)) / (2 * h);
+      }
+    int row = 0;
+    for (const auto& term : p.terms) {
+      const Eigen::MatrixXd a = J.middleRows(row, term->rows()), b = Jfd.middleRows(row, term->rows());
+      const double scale = std::max(1.0, b.cwiseAbs().maxCoeff());
+      EXPECT_LT((a - b).cwiseAbs().maxCoeff() / scale, 1e-6) << term->name() << " at frame " << i;
+      row += term->rows();
+    }
+  }
+}
+
+class KktTest : public ::testing::TestWithParam<bool> {};
+
+TEST_P(KktTest, AssembledBlocksMatchFiniteDifferencesAndBcrMatchesDenseLu) {
+  auto sp = make_small_problem(GetParam());
+  const TrajectoryProblem& p = sp->problem;
+  const int n = p.n(), nc = p.nc(), Z = p.num_control_points(), b = p.point_block();
+  ProblemEvaluation e;
+  evaluate_problem(p, sp->C, e, true);
+  KktSystem kkt;
+  assemble_kkt(p, e, 0.0, 0.0, kkt);
+  const Eigen::MatrixXd K = kkt.K.to_dense();
+
+  // Numerical Jacobians of the stacked residual and of the constraints w.r.t. free control points.
+  const Eigen::VectorXd r0 = stacked_residual(p, sp->C, nullptr);
+  std::vector<int> free_vars;
+  for (int j = 0; j < Z; ++j)
+    if (!p.fixed[static_cast<size_t>(j)])
+      for (int a = 0; a < n; ++a) free_vars.push_back(j * n + a);
+  const auto nf = static_cast<Eigen::Index>(free_vars.size());
+  Eigen::MatrixXd Jr(r0.size(), nf), Jc(nc * Z, nf);
+  const double h = 1e-6;
+  for (Eigen::Index v = 0; v < nf; ++v) {
+    Eigen::MatrixXd Cp = sp->C, Cm = sp->C;
+    Cp(free_vars[static_cast<size_t>(v)] % n, free_vars[static_cast<size_t>(v)] / n) += h;
+    Cm(free_vars[static_cast<size_t>(v)] % n, free_vars[static_cast<size_t>(v)] / n) -= h;
+    Eigen::VectorXd cp, cm;
+    Jr.col(v) = (stacked_residual(p, Cp, &cp) - stacked_residual(p, Cm, &cm)) / (2 * h);
+    Jc.col(v) = (cp - cm) / (2 * h);
+  }
+  const Eigen::MatrixXd H_ref = Jr.transpose() * Jr;
+  const Eigen::VectorXd b_ref = Jr.transpose() * r0;
+  const auto dc_index = [&](int var) { return (var / n) * b + var % n; };
+  Eigen::MatrixXd H(nf, nf);
+  Eigen::VectorXd g(nf);
+  for (Eigen::Index u = 0; u < nf; ++u) {
+    g(u) = kkt.gradient(free_vars[static_cast<size_t>(u)]);
+    for (Eigen::Index v = 0; v < nf; ++v) H(u, v) = K(dc_index(free_vars[static_cast<size_t>(u)]), dc_index(free_vars[static_cast<size_t>(v)]));
+  }
+  EXPECT_LT((H - H_ref).cwiseAbs().maxCoeff() / H_ref.cwiseAbs().maxCoeff(), 1e-6);
+  EXPECT_LT((g - b_ref).cwiseAbs().maxCoeff() / b_ref.cwiseAbs().maxCoeff(), 1e-6);
+  Eigen::MatrixXd A(nc * Z, nf);
+  for (int j = 0; j < Z; ++j)
+    for (int a = 0; a < nc; ++a)
+      for (Eigen::Index v = 0; v < nf; ++v) A(j * nc + a, v) = K(j * b + n + a, dc_index(free_vars[static_cast<size_t>(v)]));
+  EXPECT_LT((A - Jc).cwiseAbs().maxCoeff() / Jc.cwiseAbs().maxCoeff(), 1e-6);
+
+  // The damped, regularized system: BCR against a dense LU.
+  assemble_kkt(p, e, 1e-3, 1e-8, kkt);
+  BcrOptions bo;
+  bo.min_rcond = 0.0;  // as the CPU backend: quasi-definite blocks are legitimately ill-conditioned
+  BlockCyclicReduction bcr(bo);
+  bcr.factorize(kkt.K);
+  const Eigen::VectorXd x = solve_refined(bcr, kkt.K, kkt.rhs).x;
+  const Eigen::MatrixXd Kd = kkt.K.to_dense();
+  const Eigen::VectorXd x_ref = Kd.partialPivLu().solve(kkt.rhs);
+  EXPECT_LT((Kd * x - kkt.rhs).norm() / kkt.rhs.norm(), 1e-10);
+  EXPECT_LT((x - x_ref).norm() / x_ref.norm(), 1e-8);
+}
+
+INSTANTIATE_TEST_SUITE_P(FinalState, KktTest, ::testing::Values(false, true));
+
+TEST(Spline, BasisIsAPartitionOfUnityAndClamped) {
+  for (int frames : {9, 21, 401}) {
+    const CubicBSpline s(frames, CubicBSpline::spans_for(frames, 4));
+    const Eigen::MatrixXd S = s.dense();
+    EXPECT_LT((S.rowwise().sum().array() - 1.0).abs().maxCoeff(), 1e-14);
+    EXPECT_DOUBLE_EQ(S(0, 0), 1.0);
+    EXPECT_DOUBLE_EQ(S(frames - 1, s.num_control_points() - 1), 1.0);
+    // A straight line of control points gives a straight line of frames (linear precision).
+    Eigen::MatrixXd C(1, s.num_control_points());
+    for (int j = 0; j < C.cols(); ++j) C(0, j) = s.greville(j);
+    const Eigen::MatrixXd X = s.evaluate(C);
+    for (int i = 0; i < frames; ++i) EXPECT_NEAR(X(0, i), static_cast<double>(i) / (frames - 1), 1e-12);
+  }
+  EXPECT_THROW(CubicBSpline(5, 3), std::invalid_argument);  // fewer than 2 frames per span
+}
+
+}  // namespace
+}  // namespace trajopt

@@ -1,0 +1,279 @@
+// The `trajopt` executable end to end: exit codes (apps/exit_codes.hpp) and messages of
+// --version, --help, bad options, inspect (text and JSON) on every project robot, validate on
+// the default task, and bad task files (unknown key, malformed URDF, missing file).
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kExe = TRAJOPT_TRAJOPT_EXE;
+const std::string kSource = TRAJOPT_SOURCE_DIR;
+
+struct Result {
+  int rc = -1;         // the exit status, or -1 when the program did not exit normally
+  std::string output;  // what it printed (stdout, and stderr unless asked otherwise)
+};
+
+// Single-quotes `s` for /bin/sh.
+std::string quoted(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) {
+    if (c == '\'')
+      out += "'\\''";
+    else
+      out += c;
+  }
+  return out + "'";
+}
+
+// Runs the trajopt executable with `args` (each quoted), capturing stdout and, unless
+// `with_stderr` is false (then it is discarded), stderr.
+Result trajopt(const std::vector<std::string>& args, bool with_stderr = true) {
+  std::string cmd = quoted(kExe);
+  for (const std::string& a : args) {
+    cmd += ' ';
+    cmd += quoted(a);  // (not " " + quoted(a): GCC 12 warns falsely about that, -Wrestrict)
+  }
+  cmd += with_stderr ? " 2>&1" : " 2>/dev/null";
+  Result r;
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (pipe == nullptr) {
+    ADD_FAILURE() << "popen failed for: " << cmd;
+    return r;
+  }
+  std::array<char, 4096> buf{};
+  std::size_t n = 0;
+  while ((n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0) r.output.append(buf.data(), n);
+  const int status = pclose(pipe);
+  if (status != -1 && WIFEXITED(status)) r.rc = WEXITSTATUS(status);
+  return r;
+}
+
+bool contains(const std::string& haystack, const std::string& needle) {
+  return haystack.find(needle) != std::string::npos;
+}
+
+// 1-based line and column of the first occurrence of `needle` in `text`.
+std::pair<int, int> where(const std::string& text, const std::string& needle) {
+  const std::size_t pos = text.find(needle);
+  EXPECT_NE(pos, std::string::npos) << needle;
+  if (pos == std::string::npos) return {0, 0};
+  int line = 1;
+  std::size_t line_start = 0;
+  for (std::size_t i = 0; i < pos; ++i)
+    if (text[i] == '\n') {
+      ++line;
+      line_start = i + 1;
+    }
+  return {line, static_cast<int>(pos - line_start) + 1};
+}
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    ASSERT_TRUE(fs::is_regular_file(kExe)) << "the trajopt executable is not built: " << kExe;
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::path(::testing::TempDir()) / fmt::format("trajopt_cli_{}_{}", info->test_suite_name(), info->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+  }
+  std::string write(const std::string& name, const std::string& text) {
+    const fs::path p = dir_ / name;
+    std::ofstream(p) << text;
+    return p.string();
+  }
+  // A minimal valid task for the spider, with `extra` appended (YAML at the top level).
+  std::string spider_task(const std::string& urdf, const std::string& horizon_extra = "") {
+    return fmt::format(R"(schema_version: 1
+name: cli_test
+robot:
+  urdf: {}
+horizon:
+  duration: 1.0
+  dt: 0.01{}
+contacts:
+  links: [FL_foot, FR_foot, RL_foot, RR_foot]
+objectives:
+  - {{type: torque, weight: 1.0e-3}}
+)",
+                       urdf, horizon_extra);
+  }
+  fs::path dir_;
+};
+
+TEST_F(Cli, Version) {
+  const Result r = trajopt({"--version"});
+  EXPECT_EQ(r.rc, 0) << r.output;
+  EXPECT_TRUE(contains(r.output, "trajopt")) << r.output;
+  EXPECT_TRUE(contains(r.output, "0.")) << r.output;
+}
+
+TEST_F(Cli, Help) {
+  const Result r = trajopt({"--help"});
+  EXPECT_EQ(r.rc, 0) << r.output;
+  for (const char* word : {"run", "inspect", "validate"}) EXPECT_TRUE(contains(r.output, word)) << word << "\n" << r.output;
+  const Result sub = trajopt({"inspect", "--help"});
+  EXPECT_EQ(sub.rc, 0) << sub.output;
+  EXPECT_TRUE(contains(sub.output, "--json")) << sub.output;
+}
+
+TEST_F(Cli, UnknownOptionIsBadInput) {
+  // Alone, CLI11 first complains that the subcommand is missing; still bad input.
+  const Result alone = trajopt({"--no-such-option"});
+  EXPECT_EQ(alone.rc, 2) << alone.output;
+  const Result r = trajopt({"--no-such-option", "inspect", kSource + "/robots/spider.urdf"});
+  EXPECT_EQ(r.rc, 2) << r.output;
+  EXPECT_TRUE(contains(r.output, "--no-such-option")) << r.output;
+  const Result sub = trajopt({"inspect", kSource + "/robots/spider.urdf", "--no-such-option"});
+  EXPECT_EQ(sub.rc, 2) << sub.output;
+  EXPECT_TRUE(contains(sub.output, "--no-such-option")) << sub.output;
+}
+
+TEST_F(Cli, NoSubcommandIsBadInput) {
+  const Result r = trajopt({});
+  EXPECT_EQ(r.rc, 2) << r.output;
+}
+
+TEST_F(Cli, InspectSpider) {
+  const Result r = trajopt({"inspect", kSource + "/robots/spider.urdf"});
+  EXPECT_EQ(r.rc, 0) << r.output;
+  EXPECT_TRUE(contains(r.output, "DOF 18")) << r.output;
+  EXPECT_TRUE(contains(r.output, "FL_knee")) << r.output;
+}
+
+TEST_F(Cli, InspectJson) {
+  const Result r = trajopt({"inspect", "--json", kSource + "/robots/spider.urdf"}, /*with_stderr=*/false);
+  ASSERT_EQ(r.rc, 0) << r.output;
+  nlohmann::json j;
+  ASSERT_NO_THROW(j = nlohmann::json::parse(r.output)) << r.output;
+  EXPECT_EQ(j.at("dof").get<int>(), 18);
+  EXPECT_EQ(j.at("actuated").get<int>(), 12);
+  EXPECT_EQ(j.at("base").get<std::string>(), "floating");
+  EXPECT_NEAR(j.at("total_mass_kg").get<double>(), 1.85, 1e-3);
+  EXPECT_EQ(j.at("coordinates").size(), 18u);
+  // Without a task, the spheres of the links that end a chain: at least one on each foot.
+  for (const char* foot : {"FL_foot", "FR_foot", "RL_foot", "RR_foot"}) {
+    bool found = false;
+    for (const auto& s : j.at("contact_spheres"))
+      if (s.at("name").get<std::string>().starts_with(std::string(foot) + "/")) found = true;
+    EXPECT_TRUE(found) << "no contact sphere on " << foot;
+  }
+}
+
+TEST_F(Cli, InspectEveryProjectRobot) {
+  const std::vector<std::pair<std::string, int>> robots = {
+      {"spider", 18}, {"quadruped", 18}, {"biped", 18}, {"hexapod", 24}, {"humanoid", 35}};
+  for (const auto& [name, dof] : robots) {
+    SCOPED_TRACE(name);
+    const Result r = trajopt({"inspect", kSource + "/robots/" + name + ".urdf"});
+    EXPECT_EQ(r.rc, 0) << r.output;
+    EXPECT_TRUE(contains(r.output, fmt::format("DOF {} ", dof))) << r.output;
+    const Result js = trajopt({"inspect", "--json", kSource + "/robots/" + name + ".urdf"}, false);
+    ASSERT_EQ(js.rc, 0) << js.output;
+    EXPECT_EQ(nlohmann::json::parse(js.output).at("dof").get<int>(), dof);
+    const Result fixed = trajopt({"inspect", "--json", "--fixed-base", kSource + "/robots/" + name + ".urdf"}, false);
+    ASSERT_EQ(fixed.rc, 0) << fixed.output;
+    EXPECT_EQ(nlohmann::json::parse(fixed.output).at("dof").get<int>(), dof - 6);
+  }
+}
+
+TEST_F(Cli, InspectTask) {
+  const Result r = trajopt({"inspect", "--json", kSource + "/configs/default.yaml"}, false);
+  ASSERT_EQ(r.rc, 0) << r.output;
+  const nlohmann::json j = nlohmann::json::parse(r.output);
+  EXPECT_EQ(j.at("dof").get<int>(), 18);
+  EXPECT_EQ(j.at("contact_spheres").size(), 4u);
+}
+
+TEST_F(Cli, ValidateDefaultTask) {
+  for (const char* task : {"/configs/default.yaml", "/configs/spider_walk.yaml"}) {
+    SCOPED_TRACE(task);
+    const Result r = trajopt({"validate", kSource + task});
+    EXPECT_EQ(r.rc, 0) << r.output;
+    EXPECT_TRUE(contains(r.output, "valid")) << r.output;
+    EXPECT_TRUE(contains(r.output, "18 DOF")) << r.output;
+  }
+}
+
+TEST_F(Cli, ValidateFromAnotherDirectory) {
+  // Relative paths in a task are relative to the task file, not to the working directory.
+  const std::string cmd = fmt::format("cd {} && {} validate {} >/dev/null 2>&1", quoted(dir_.string()), quoted(kExe),
+                                      quoted(kSource + "/configs/default.yaml"));
+  const int status = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0);
+}
+
+TEST_F(Cli, UnknownKeyInTask) {
+  const std::string text = spider_task(kSource + "/robots/spider.urdf", "\n  dtt: 0.02");
+  const std::string path = write("unknown_key.yaml", text);
+  const auto [line, col] = where(text, "dtt");
+  const Result r = trajopt({"validate", path});
+  EXPECT_EQ(r.rc, 2) << r.output;
+  EXPECT_TRUE(contains(r.output, fmt::format("{}:{}:{}", path, line, col))) << "expected " << path << ":" << line
+                                                                            << ":" << col << " in\n"
+                                                                            << r.output;
+  EXPECT_TRUE(contains(r.output, "dtt")) << r.output;
+  // run reads the task the same way.
+  const Result run = trajopt({"run", path});
+  EXPECT_EQ(run.rc, 2) << run.output;
+  EXPECT_TRUE(contains(run.output, "dtt")) << run.output;
+}
+
+TEST_F(Cli, TaskWithMalformedUrdf) {
+  const std::string urdf = write("broken.urdf", "<?xml version=\"1.0\"?>\n<robot name=\"b\">\n  <link name=\"a\">\n</robot>\n");
+  const std::string path = write("broken_robot.yaml", spider_task("broken.urdf"));
+  for (const char* cmd : {"validate", "inspect", "run"}) {
+    SCOPED_TRACE(cmd);
+    const Result r = trajopt({cmd, path});
+    EXPECT_EQ(r.rc, 2) << r.output;
+    EXPECT_TRUE(contains(r.output, urdf)) << "the message does not name " << urdf << ":\n" << r.output;
+  }
+  const Result r = trajopt({"inspect", urdf});
+  EXPECT_EQ(r.rc, 2) << r.output;
+  EXPECT_TRUE(contains(r.output, urdf + ":")) << r.output;
+}
+
+TEST_F(Cli, MissingTaskFile) {
+  const std::string path = (dir_ / "no_such_task.yaml").string();
+  for (const char* cmd : {"validate", "inspect", "run"}) {
+    SCOPED_TRACE(cmd);
+    const Result r = trajopt({cmd, path});
+    EXPECT_EQ(r.rc, 2) << r.output;
+    EXPECT_TRUE(contains(r.output, "no_such_task.yaml")) << r.output;
+  }
+  const Result urdf = trajopt({"inspect", (dir_ / "no_such_robot.urdf").string()});
+  EXPECT_EQ(urdf.rc, 2) << urdf.output;
+  EXPECT_TRUE(contains(urdf.output, "no_such_robot.urdf")) << urdf.output;
+}
+
+TEST_F(Cli, BadDeviceOptionIsBadInput) {
+  const Result r = trajopt({"run", kSource + "/configs/default.yaml", "--device", "tpu"});
+  EXPECT_EQ(r.rc, 2) << r.output;
+  EXPECT_TRUE(contains(r.output, "tpu")) << r.output;
+}
+
+TEST_F(Cli, SetOverrideError) {
+  const Result r = trajopt({"validate", kSource + "/configs/default.yaml", "--set", "horizon.dt=-1"});
+  EXPECT_EQ(r.rc, 2) << r.output;
+  EXPECT_TRUE(contains(r.output, "--set")) << r.output;
+  EXPECT_TRUE(contains(r.output, "horizon.dt")) << r.output;
+}
+
+}  // namespace
