@@ -14,6 +14,7 @@
 #include "apps/device_choice.hpp"
 #include "apps/exit_codes.hpp"
 #include "apps/problem_summary.hpp"
+#include "core/optim/continuation.hpp"
 #include "core/optim/cpu_backend.hpp"
 #include "core/optim/problem_builder.hpp"
 #include "core/optim/sqp_solver.hpp"
@@ -53,7 +54,7 @@ int run_one(const std::string& path, const std::vector<std::string>& overrides, 
   in.x_final = setup.x_final;
   if (!setup.task.solver.warm_start.empty())
     in.warm_start_frames = read_result_configurations(setup.task.solver.warm_start, setup.model).X;
-  const TrajectoryProblem problem = build_problem(in);
+  TrajectoryProblem problem = build_problem(in);
   CpuBackend backend(problem);
 
   SqpOptions so;
@@ -82,7 +83,18 @@ int run_one(const std::string& path, const std::vector<std::string>& overrides, 
   auto previous = std::signal(SIGINT, on_sigint);
   spdlog::info("solving '{}' on the {} backend ({} threads)", setup.task.name, backend.name(),
                setup.task.solver.threads > 0 ? std::to_string(setup.task.solver.threads) : std::string("all"));
-  const SqpResult res = solve_sqp(backend, so, cb);
+  ContinuationOptions co;
+  co.stages = setup.task.solver.continuation_stages;
+  co.factor = setup.task.solver.continuation_factor;
+  const ContinuationResult cr = solve_with_continuation(problem, backend, so, co, cb, [&](int s, const ContactParams& cp) {
+    spdlog::info("stage {}/{}: contact smoothing {:.2g} m, friction smoothing {:.2g} m/s", s + 1, co.stages, cp.smoothing,
+                 cp.friction_smoothing);
+  });
+  SqpResult res = cr.final;
+  res.iterations = cr.total_iterations;
+  res.seconds = cr.seconds;
+  res.history.clear();  // the whole convergence history, stage after stage
+  for (const SqpResult& st : cr.stages) res.history.insert(res.history.end(), st.history.begin(), st.history.end());
   std::signal(SIGINT, previous);
   if (tty) std::cerr << "\r\033[K";
 

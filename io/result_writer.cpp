@@ -1,6 +1,7 @@
 #include "io/result_writer.hpp"
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <charconv>
 #include <filesystem>
 #include <fstream>
@@ -48,6 +49,37 @@ void root_pose(const RobotModel& model, const Eigen::VectorXd& x, Eigen::Vector3
     R = model.base_R;
     w = so3::log(R);
   }
+}
+
+// Indented JSON in which a list of plain values (numbers, names) stays on one line: readable
+// for people, without one line per number.
+void append_pretty(std::string& out, const json& v, int indent) {
+  const std::string pad(static_cast<size_t>(indent) + 2, ' '), close(static_cast<size_t>(indent), ' ');
+  if (v.is_object() && !v.empty()) {
+    out += "{\n";
+    size_t i = 0;
+    for (auto it = v.begin(); it != v.end(); ++it, ++i) {
+      out += pad;
+      out += json(it.key()).dump();
+      out += ": ";
+      append_pretty(out, it.value(), indent + 2);
+      out += i + 1 < v.size() ? ",\n" : "\n";
+    }
+    out += close + "}";
+    return;
+  }
+  const bool flat = std::all_of(v.begin(), v.end(), [](const json& e) { return e.is_primitive(); });
+  if (v.is_array() && !v.empty() && !flat) {
+    out += "[\n";
+    for (size_t i = 0; i < v.size(); ++i) {
+      out += pad;
+      append_pretty(out, v[i], indent + 2);
+      out += i + 1 < v.size() ? ",\n" : "\n";
+    }
+    out += close + "]";
+    return;
+  }
+  out += v.dump();  // a plain value, an empty container or a list of plain values
 }
 
 std::string csv_text(const TaskSetup& setup, const Trajectory& tr) {
@@ -105,10 +137,7 @@ std::string json_text(const TaskSetup& setup, const Trajectory& tr, const json& 
     out += "  \"";
     out += key;
     out += "\": ";
-    std::string s = value.dump(2);
-    // Indent nested lines by the section's own two spaces.
-    for (size_t pos = s.find('\n'); pos != std::string::npos; pos = s.find('\n', pos + 1)) s.insert(pos + 1, "  ");
-    out += s;
+    append_pretty(out, value, 2);
     out += ",\n";
   };
   section("schema_version", kResultSchemaVersion);

@@ -556,6 +556,7 @@ const std::vector<std::pair<std::string_view, Keys>>& objective_kinds() {
       {"nominal_pose", {"joints"}},
       {"smoothness", {}},
       {"torque_limit", {}},
+      {"root_wrench", {}},
   };
   return kinds;
 }
@@ -640,7 +641,8 @@ ObjectiveSpec read_objective(const Reader& r, const Entry& e, const Task& task) 
 SolverSpec read_solver(const Reader& r, const Entry& e) {
   const Map m(r, e,
               {"max_iterations", "tol_constraint", "tol_stationarity", "tol_relative_decrease", "initial_damping",
-               "device", "threads", "warm_start", "seed", "initial_noise"});
+               "device", "threads", "warm_start", "seed", "initial_noise", "continuation_stages",
+               "continuation_factor"});
   SolverSpec s;
   if (const Entry* x = m.find("max_iterations")) s.max_iterations = int_at_least(r, *x, 0);
   if (const Entry* x = m.find("tol_constraint")) s.tol_constraint = non_negative(r, *x);
@@ -663,6 +665,11 @@ SolverSpec read_solver(const Reader& r, const Entry& e) {
   }
   if (const Entry* x = m.find("seed")) s.seed = int_at_least(r, *x, 0);
   if (const Entry* x = m.find("initial_noise")) s.initial_noise = non_negative(r, *x);
+  if (const Entry* x = m.find("continuation_stages")) s.continuation_stages = int_at_least(r, *x, 1);
+  if (const Entry* x = m.find("continuation_factor")) {
+    s.continuation_factor = non_negative(r, *x);
+    if (s.continuation_factor < 1.0) r.fail_value(*x, "the continuation factor must be at least 1");
+  }
   return s;
 }
 

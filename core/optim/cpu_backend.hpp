@@ -22,6 +22,8 @@ class CpuBackend final : public SolverBackend {
   void accept(double alpha) override { C_ += alpha * dC_; }
   [[nodiscard]] std::vector<std::pair<std::string, double>> term_values() const override;
   [[nodiscard]] BackendTimings timings() const override { return timings_; }
+  // The problem is shared with the caller, who changes its contact parameters; nothing is cached.
+  void set_contact_params(const ContactParams& /*params*/) override {}
 
   // For tests and diagnostics: the last evaluation and KKT system.
   [[nodiscard]] const ProblemEvaluation& evaluation() const { return eval_; }

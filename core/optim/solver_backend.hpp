@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "core/dynamics/contact_force.hpp"
+
 namespace trajopt {
 
 struct PointValues {
@@ -46,6 +48,8 @@ class SolverBackend {
   // Per-term objective values at the last evaluate(), for the log.
   [[nodiscard]] virtual std::vector<std::pair<std::string, double>> term_values() const = 0;
   [[nodiscard]] virtual BackendTimings timings() const = 0;
+  // The continuation changes the force model's smoothing between solves.
+  virtual void set_contact_params(const ContactParams& params) = 0;
 };
 
 }  // namespace trajopt

@@ -51,6 +51,11 @@ SqpResult solve_sqp(SolverBackend& backend, const SqpOptions& o, const SqpCallba
   };
   int failures = 0;
   std::string last_failure;
+  // Non-monotone reference (Grippo-Lampariello-Lucidi): the worst of the last few merits, so that
+  // a step near the constraint manifold that trades a little feasibility for progress (the
+  // Maratos effect of an l1 merit) is not cut down to nothing.
+  std::vector<PointValues> recent{v};
+  constexpr size_t kMemory = 4;
   for (int k = 1; k <= o.max_iterations; ++k) {
     if (cb.stop && cb.stop->load()) {
       res.status = SqpStatus::Interrupted;
@@ -79,6 +84,8 @@ SqpResult solve_sqp(SolverBackend& backend, const SqpOptions& o, const SqpCallba
     }
     mu = std::max(mu, 1.1 * step.lambda_inf + 1e-12);
     const double phi0 = merit(v);
+    double phi_ref = phi0;
+    for (const PointValues& q : recent) phi_ref = std::max(phi_ref, merit(q));
     const double dphi = step.grad_dot_step - mu * v.c_l1;
     double alpha = 1.0, phit = phi0;
     PointValues t;
@@ -89,13 +96,18 @@ SqpResult solve_sqp(SolverBackend& backend, const SqpOptions& o, const SqpCallba
         ++trials;
         t = backend.trial(alpha);
         phit = merit(t);
-        if (t.finite && phit <= phi0 + o.armijo * alpha * dphi) {
+        if (t.finite && phit <= phi_ref + o.armijo * alpha * dphi) {
           accepted = true;
           break;
         }
       }
     }
     rec.line_search_trials = trials;
+    if (!accepted && feasible(v) && step.model_decrease <= o.tol_relative_decrease * (1.0 + v.f)) {
+      res.status = SqpStatus::Converged;
+      res.message = "constraints within tolerance and the model predicts no further decrease";
+      break;
+    }
     if (!accepted) {
       last_failure = dphi >= 0.0 ? "the step is not a descent direction of the merit function"
                                  : "the line search found no decrease of the merit function";
@@ -111,6 +123,8 @@ SqpResult solve_sqp(SolverBackend& backend, const SqpOptions& o, const SqpCallba
     const double f_prev = v.f;
     backend.accept(alpha);
     v = backend.evaluate();
+    recent.push_back(v);
+    if (recent.size() > kMemory) recent.erase(recent.begin());
     gamma = alpha >= 1.0 ? std::max(gamma / 3.0, o.min_damping) : std::min(gamma * (alpha < 0.25 ? 4.0 : 2.0), o.max_damping);
     rec.f = v.f;
     rec.c_inf = v.c_inf;

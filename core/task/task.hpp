@@ -42,9 +42,9 @@ struct HorizonSpec {
 
 struct ContactModelSpec {
   double stiffness = 2.0e4;                // k_n [N/m]
-  double smoothing = 0.005;                // eps, softplus length [m]
+  double smoothing = 0.001;                // eps, softplus length [m]
   double friction = 0.8;                   // mu [-]
-  double friction_smoothing = 0.02;        // eta [m/s]
+  double friction_smoothing = 0.005;       // eta [m/s]
   double damping = 0.0;                    // normal damping coefficient [s/m], 0 = off
 };
 
@@ -130,6 +130,11 @@ struct SolverSpec {
   std::string warm_start;                  // absolute path of a result.json, empty = none
   int seed = 0;                            // for perturbed initial guesses
   double initial_noise = 0.0;              // std-dev of the noise on initial control points
+  // Continuation on the contact smoothing (method.md pitfall b): stage s of S solves with the
+  // contact smoothing eps and friction smoothing eta multiplied by factor^(S-1-s), each stage
+  // warm-started from the last, so the final stage uses the task's own values.
+  int continuation_stages = 3;
+  double continuation_factor = 2.5;
 };
 
 struct RenderSpec {
