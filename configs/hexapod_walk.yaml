@@ -1,0 +1,29 @@
+# Expected outcome: the hexapod (robots/hexapod.urdf, 24 DOF, 3.8 kg) walks forward at about
+# 0.3 m/s for 4 s (at least 1 m) from standing, body level, with a gait of its own choosing.
+schema_version: 1
+name: hexapod_walk
+description: "The hexapod walks forward at 0.3 m/s for 4 s"
+robot:
+  urdf: ../robots/hexapod.urdf
+  base: floating
+  initial:
+    root_position: [0, 0, 0.095809306]
+    root_rpy: [0, 0, 0]
+    joints: {
+      FL_hip_yaw: 0.0, FL_hip_pitch: -0.4, FL_knee: 1.5,
+      ML_hip_yaw: 0.0, ML_hip_pitch: -0.4, ML_knee: 1.5,
+      RL_hip_yaw: 0.0, RL_hip_pitch: -0.4, RL_knee: 1.5,
+      FR_hip_yaw: 0.0, FR_hip_pitch: -0.4, FR_knee: 1.5,
+      MR_hip_yaw: 0.0, MR_hip_pitch: -0.4, MR_knee: 1.5,
+      RR_hip_yaw: 0.0, RR_hip_pitch: -0.4, RR_knee: 1.5
+    }
+horizon: {duration: 4.0, dt: 0.01, frames_per_span: 4}
+contacts:
+  links: [FL_foot, ML_foot, RL_foot, FR_foot, MR_foot, RR_foot]
+objectives:
+  - {type: torque, weight: 3.0e-4}
+  - {type: root_velocity, weight: 10, velocity: [0.3, 0, 0]}
+  - {type: root_height, weight: 100, height: 0.095809306}
+  - {type: upright, weight: 10}
+  - {type: heading, weight: 10, yaw: 0}
+  - {type: smoothness, weight: 1.0e-5}
