@@ -11,6 +11,7 @@ Runner add_inspect(CLI::App& app);
 Runner add_validate(CLI::App& app);
 Runner add_bench_dynamics(CLI::App& app);
 Runner add_run(CLI::App& app);
+Runner add_bench(CLI::App& app);
 Runner add_simulate(CLI::App& app);
 
 }  // namespace trajopt::app

@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
   sub("run", "Optimize the motion a task file asks for and write the trajectory", app::add_run);
   sub("inspect", "Print a robot's (URDF) or a task's model: DOFs, links, masses, contacts, limits",
       app::add_inspect);
+  sub("bench", "Time one optimizer iteration and its parts (evaluation, assembly, BCR, line search)", app::add_bench);
   sub("validate", "Check a task file and its robot without solving", app::add_validate);
   sub("bench-dynamics", "Time the CPU dynamics stages (kinematics, residual, derivatives) per frame and link",
       app::add_bench_dynamics);
