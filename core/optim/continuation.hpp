@@ -19,9 +19,15 @@ struct ContinuationOptions {
 struct ContinuationResult {
   SqpResult final;                     // the last stage's result (status decides the exit code)
   std::vector<SqpResult> stages;
+  std::vector<double> lifts;           // root lift applied before each stage [m]
   int total_iterations = 0;
   double seconds = 0.0;
 };
+
+// The vertical offset [m] that puts configuration x in static equilibrium on its contacts under
+// the model's contact parameters (0 without contacts, gravity or terrain, or when none exists
+// within -5..+10 cm).
+double equilibrium_lift(const DynamicsModel& model, const Eigen::VectorXd& x);
 
 // `on_stage(s, params)` is called before each stage (for the log). The problem's contact
 // parameters are restored to their final values on return.
