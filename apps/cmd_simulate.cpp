@@ -117,7 +117,8 @@ Runner add_simulate(CLI::App& app) {
           {"max_iterations", st.max_iterations},
           {"backtracks", st.backtracks},
           {"max_residual", st.max_residual},
-          {"weight_scale", st.weight_scale}}},
+          {"weight_scale", st.weight_scale},
+          {"rescued_frames", st.rescued}}},
         {"history", {{"iterations", st.iterations}, {"residual", st.residual}}},
         {"wall_time", st.wall_time},
     };
@@ -130,6 +131,9 @@ Runner add_simulate(CLI::App& app) {
     const std::string height = model.base == BaseType::Floating
                                    ? fmt::format("final root height {:.4f} m", tr.X(2, last))
                                    : fmt::format("final COM height {:.4f} m", tr.com(2, last));
+    if (!st.rescued.empty())
+      spdlog::debug("{} frames needed a Newton fallback (restart, or continuation on the contact smoothing or the friction), the first {}",
+                    st.rescued.size(), st.rescued.front());
     spdlog::info("{}: simulated {} frames ({} s, dt {} s, torques {}) in {:.3f} s ({} Newton iterations): max "
                  "penetration {:.2f} mm, {}; wrote {}",
                  setup.task.name, frames, duration, dt, mode, st.wall_time, st.total_iterations, 1e3 * max_pen, height,

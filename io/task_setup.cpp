@@ -42,6 +42,18 @@ DynamicsModel TaskSetup::dynamics_model() const {
   dm.contact.friction_smoothing = c.friction_smoothing;
   dm.contact.damping = c.damping;
   dm.dt = task.horizon.dt;
+  if (task.contacts.self_collision) {
+    // Exclusions name links or frames (validated); both map to the reduced link they move with.
+    std::vector<std::pair<int, int>> excluded;
+    for (const auto& [a, b] : task.contacts.self_collision_exclude) {
+      const int fa = model.find_frame(a), fb = model.find_frame(b);
+      if (fa >= 0 && fb >= 0)
+        excluded.emplace_back(model.frames[static_cast<size_t>(fa)].link, model.frames[static_cast<size_t>(fb)].link);
+    }
+    dm.self_spheres = self_collision_spheres(model);
+    dm.self_pairs = self_collision_pairs(model, dm.self_spheres, excluded);
+    dm.self_collision.enabled = true;
+  }
   dm.finalize();
   return dm;
 }

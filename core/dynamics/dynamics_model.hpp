@@ -1,12 +1,14 @@
 #pragma once
 // The constant inputs of the dynamics stage for one task: the robot, its contact spheres, the
-// terrain, the force-model parameters and the time step. Built once; read by every stage and
+// terrain, the force-model parameters, the self-collision spheres and the time step. Built once; read by every stage and
 // every backend (a GPU backend copies it to the device once).
+#include <utility>
 #include <vector>
 
 #include "core/dynamics/contact_force.hpp"
 #include "core/dynamics/contact_spheres.hpp"
 #include "core/dynamics/joint_limit_penalty.hpp"
+#include "core/dynamics/self_collision.hpp"
 #include "core/dynamics/terrain.hpp"
 #include "core/model/robot_model.hpp"
 
@@ -18,7 +20,15 @@ struct DynamicsModel {
   Terrain terrain;
   ContactParams contact;
   JointLimitParams limits;
+  // Self-collision (P_self, used when self_collision.enabled): the spheres, the sphere index
+  // pairs to check (self_collision_spheres / self_collision_pairs), and the parameters.
+  std::vector<SelfCollisionSphere> self_spheres;
+  std::vector<std::pair<int, int>> self_pairs;
+  SelfCollisionParams self_collision;
   double dt = 0.01;              // [s]
+  // self_pairs grouped by link pair with bounding spheres (finalize() orders self_pairs by
+  // link pair, lower link first, drops pairs on one link, and fills this).
+  std::vector<SelfCollisionLinkPair> self_link_pairs;
   // ancestor[a * K + b]: link a is b or an ancestor of b (precomputed by finalize()).
   std::vector<char> ancestor;
 

@@ -12,15 +12,29 @@ using Mat6 = Eigen::Matrix<double, 6, 6>;
 using so3::skew;
 using so3::vee;
 
-// Per-thread scratch, sized once per (links, contacts).
+// Per-thread scratch, sized once per (links, self-collision link pairs).
 struct Scratch {
   std::vector<Vec6> W;       // [k]
   std::vector<Mat6> Phi;     // [s * K + k]
-  void resize(int K) {
+  std::vector<Mat6> Psi;     // [e] self-collision cross map of link pair e (twist of b -> W_a)
+  std::vector<Eigen::Vector3d> centre;  // [q] self-collision sphere centres at frame i
+  std::vector<size_t> active;          // link pairs e with a nonzero self-collision term
+  std::vector<int> chain_a, chain_b;   // coordinates moving link a, link b
+  std::vector<Vec6> twist_a;           // their twists at frame i
+  void resize(int K, size_t link_pairs) {
     W.resize(static_cast<size_t>(K));
     Phi.resize(3 * static_cast<size_t>(K));
+    Psi.resize(link_pairs);
   }
 };
+
+// A twist (al, be) moves a point Q by al x Q + be = T_Q (al; be).
+Eigen::Matrix<double, 3, 6> point_map(const Eigen::Vector3d& Q) {
+  Eigen::Matrix<double, 3, 6> T;
+  T.leftCols<3>() = -skew(Q);
+  T.rightCols<3>().setIdentity();
+  return T;
+}
 
 // d tau / d(R, t at frame i) for fixed G: the explicit pose dependence of the wrench.
 Vec6 explicit_variation(const Eigen::Matrix3d& R0, const Eigen::Vector3d& t0, const Eigen::Matrix3d& GR,
@@ -53,7 +67,7 @@ void dynamics_frame(const DynamicsModel& model, const Eigen::Ref<const Eigen::Ma
   thread_local Scratch sc;
   const RobotModel& robot = *model.robot;
   const int K = robot.num_links(), n = robot.num_coords();
-  sc.resize(K);
+  sc.resize(K, model.self_link_pairs.size());
   const double dt2 = model.dt * model.dt;
   const Eigen::Vector3d& g = robot.gravity;
   const double cs[3] = {1.0, -2.0, 1.0};
@@ -109,13 +123,6 @@ void dynamics_frame(const DynamicsModel& model, const Eigen::Ref<const Eigen::Ma
     sc.W[ks].head<3>() -= P.cross(cf.f);
     sc.W[ks].tail<3>() -= cf.f;
     if (!derivatives) continue;
-    // A twist (al, be) moves a point Q by al x Q + be = T_Q (al; be).
-    const auto point_map = [](const Eigen::Vector3d& Q) {
-      Eigen::Matrix<double, 3, 6> T;
-      T.leftCols<3>() = -skew(Q);
-      T.rightCols<3>().setIdentity();
-      return T;
-    };
     const Eigen::Matrix<double, 3, 6> TP = point_map(P), TPp = point_map(Pp);
     const Eigen::Matrix<double, 3, 6> df0 = cf.dP * TP, df1 = cf.dPp * TPp;
     Mat6& Phi0 = sc.Phi[ks];
@@ -124,6 +131,85 @@ void dynamics_frame(const DynamicsModel& model, const Eigen::Ref<const Eigen::Ma
     Phi0.bottomRows<3>() -= df0;
     Phi1.topRows<3>() -= skew(P) * df1;
     Phi1.bottomRows<3>() -= df1;
+  }
+
+  // Self-collision (P_self, frame i only): a sphere pair's energy V(c_a - c_b) with gradient
+  // g = dV/dc_a = -dV/dc_b enters like gravity: FD[j] += g . (dc_a/dx_j - dc_b/dx_j) with
+  // dc/dx_j = a_j x c + v_j, i.e. the wrench (c_a x g, g) on link a and (-c_b x g, -g) on link b.
+  // A twist of link a alone changes W_a through c_a and g (into Phi_{a,0}, likewise for b) and
+  // W_b through g: that cross part, Psi_ab = -T_a^T H T_b from a twist of b to W_a (and Psi_ab^T
+  // from a twist of a to W_b), does not fit the per-link maps and is added after stage 3.
+  sc.active.clear();
+  if (model.self_collision.enabled) {
+    const double margin = kSelfCollisionCutoff * model.self_collision.smoothing;
+    sc.centre.resize(model.self_spheres.size());
+    for (size_t q = 0; q < model.self_spheres.size(); ++q) {
+      const SelfCollisionSphere& sp = model.self_spheres[q];
+      sc.centre[q] = kin.rot(i, sp.link) * sp.p + kin.pos(i, sp.link);
+    }
+    for (size_t e = 0; e < model.self_link_pairs.size(); ++e) {
+      const SelfCollisionLinkPair& lp = model.self_link_pairs[e];
+      // Broad phase: bounding spheres farther apart than the cutoff leave every pair at zero;
+      // so does a sphere of a farther than that from b's bounding sphere (pairs are sorted by
+      // their sphere on a: skip its run).
+      const Eigen::Vector3d Ba = kin.rot(i, lp.a) * lp.center_a + kin.pos(i, lp.a);
+      const Eigen::Vector3d Bb = kin.rot(i, lp.b) * lp.center_b + kin.pos(i, lp.b);
+      const double reach_ab = lp.radius_a + lp.radius_b + margin;
+      if ((Ba - Bb).squaredNorm() > reach_ab * reach_ab) continue;
+      const auto as = static_cast<size_t>(lp.a), bs = static_cast<size_t>(lp.b);
+      Mat6& Psi = sc.Psi[e];
+      Psi.setZero();
+      bool any = false;
+      for (int q = lp.begin; q < lp.end; ++q) {
+        const auto& [qa, qb] = model.self_pairs[static_cast<size_t>(q)];
+        const SelfCollisionSphere &A = model.self_spheres[static_cast<size_t>(qa)],
+                                  &B = model.self_spheres[static_cast<size_t>(qb)];
+        const Eigen::Vector3d &ca = sc.centre[static_cast<size_t>(qa)], &cb = sc.centre[static_cast<size_t>(qb)];
+        if ((q == lp.begin || model.self_pairs[static_cast<size_t>(q - 1)].first != qa) &&
+            (ca - Bb).squaredNorm() > (A.r + lp.radius_b + margin) * (A.r + lp.radius_b + margin)) {
+          while (q + 1 < lp.end && model.self_pairs[static_cast<size_t>(q + 1)].first == qa) ++q;
+          continue;
+        }
+        const Eigen::Vector3d d = ca - cb;
+        const double reach = A.r + B.r + margin;
+        if (d.squaredNorm() > reach * reach) continue;
+        const SelfCollisionTerm st = self_collision_pair(model.self_collision, d, A.r + B.r, derivatives);
+        if (!st.active) continue;
+        any = true;
+        const Eigen::Vector3d& gq = st.gradient;
+        sc.W[as].head<3>() += ca.cross(gq);
+        sc.W[as].tail<3>() += gq;
+        sc.W[bs].head<3>() -= cb.cross(gq);
+        sc.W[bs].tail<3>() -= gq;
+        if (!derivatives) continue;
+        // Phi_{a,0} += T_a^T H T_a - ([g]x T_a; 0), Phi_{b,0} likewise with -g, Psi_ab -= T_a^T H T_b,
+        // for T_c = point_map(c) (T_c^T = ([c]x; I)), written out with H = be I + ga n n^T and
+        // u = c x n: [c]x H [c']x = be (c' c^T - (c . c') I) - ga u u'^T, [c]x H = be [c]x + ga u n^T,
+        // H [c]x = be [c]x - ga n u^T, [g]x [c]x = c g^T - (g . c) I.
+        const Eigen::Vector3d& nq = st.normal;
+        const double be = st.across, ga = st.along - st.across;
+        const Eigen::Vector3d ua = ca.cross(nq), ub = cb.cross(nq);
+        const Eigen::Matrix3d I3 = Eigen::Matrix3d::Identity();
+        const Eigen::Matrix3d Sa = skew(ca), Sb = skew(cb), Sg = skew(gq);
+        Mat6& Phia = sc.Phi[as];
+        Mat6& Phib = sc.Phi[bs];
+        Phia.topLeftCorner<3, 3>() += be * (ca.squaredNorm() * I3 - ca * ca.transpose()) + ga * ua * ua.transpose() +
+                                      ca * gq.transpose() - gq.dot(ca) * I3;
+        Phia.topRightCorner<3, 3>() += be * Sa + ga * ua * nq.transpose() - Sg;
+        Phia.bottomLeftCorner<3, 3>() += ga * nq * ua.transpose() - be * Sa;
+        Phia.bottomRightCorner<3, 3>() += st.hessian;
+        Phib.topLeftCorner<3, 3>() += be * (cb.squaredNorm() * I3 - cb * cb.transpose()) + ga * ub * ub.transpose() -
+                                      cb * gq.transpose() + gq.dot(cb) * I3;
+        Phib.topRightCorner<3, 3>() += be * Sb + ga * ub * nq.transpose() + Sg;
+        Phib.bottomLeftCorner<3, 3>() += ga * nq * ub.transpose() - be * Sb;
+        Phib.bottomRightCorner<3, 3>() += st.hessian;
+        Psi.topLeftCorner<3, 3>() += be * (cb * ca.transpose() - ca.dot(cb) * I3) - ga * ua * ub.transpose();
+        Psi.topRightCorner<3, 3>() -= be * Sa + ga * ua * nq.transpose();
+        Psi.bottomLeftCorner<3, 3>() += be * Sb - ga * nq * ub.transpose();
+        Psi.bottomRightCorner<3, 3>() -= st.hessian;
+      }
+      if (any && derivatives) sc.active.push_back(e);
+    }
   }
 
   // Stage 3: subtree sums, leaves to root (parents precede children).
@@ -195,6 +281,32 @@ void dynamics_frame(const DynamicsModel& model, const Eigen::Ref<const Eigen::Ma
       D0(j, l) += da.dot(Wj.head<3>()) + dv.dot(Wj.tail<3>());
     }
     if (j >= nr) D0(j, j) += joint_limit_penalty(robot.limits[static_cast<size_t>(j)], model.limits, X(j, i)).hessian;
+  }
+
+  // Self-collision cross terms: coordinate l moving link b (l above b) changes W_a, which enters
+  // FD[j] for every j above a: D0[j, l] += S_j^T Psi_ab S_l, and symmetrically
+  // D0[l, j] += S_l^T Psi_ab^T S_j, the same number.
+  const auto chain = [&](int k, std::vector<int>& coords) {
+    coords.clear();
+    for (; k > 0; k = robot.links[static_cast<size_t>(k)].parent) coords.push_back(robot.links[static_cast<size_t>(k)].coord);
+    for (int j = 0; j < nr; ++j) coords.push_back(j);
+  };
+  for (const size_t e : sc.active) {
+    const SelfCollisionLinkPair& lp = model.self_link_pairs[e];
+    chain(lp.a, sc.chain_a);
+    chain(lp.b, sc.chain_b);
+    sc.twist_a.resize(sc.chain_a.size());
+    for (size_t p = 0; p < sc.chain_a.size(); ++p) sc.twist_a[p] = twist(i, sc.chain_a[p]);
+    const Mat6& Psi = sc.Psi[e];
+    for (const int l : sc.chain_b) {
+      const Vec6 PS = Psi * twist(i, l);
+      for (size_t p = 0; p < sc.chain_a.size(); ++p) {
+        const int j = sc.chain_a[p];
+        const double d = sc.twist_a[p].dot(PS);
+        D0(j, l) += d;
+        D0(l, j) += d;
+      }
+    }
   }
 }
 

@@ -7,11 +7,15 @@
 // Stage 2 (per frame, per link): the link's wrench about the world origin, W_k = (tau_k, f_k),
 // with tau_k = vee(G_R R^T - R G_R^T) + t x G_t and f_k = G_t from the closed-form partials
 //   G_R = (DR M + Dt s^T)/dt^2 - g s^T,  G_t = (DR s + m Dt)/dt^2 - m g,
-// plus each contact sphere's (-(P x f), -f); and, for derivatives, the 6x6 maps Phi_{k,s} from
-// a world twist perturbing link k's pose at frame i-s to the change of W_k.
+// plus each contact sphere's (-(P x f), -f) and, when self-collision is on, each sphere pair's
+// (c_a x g, g) on link a and (-c_b x g, -g) on link b (g = dV/dc_a, self_collision.hpp); and,
+// for derivatives, the 6x6 maps Phi_{k,s} from a world twist perturbing link k's pose at frame
+// i-s to the change of W_k, and per self-collision link pair the cross map Psi_ab from a twist
+// of link b to the change of W_a (frame i only).
 // Stage 3 (per frame, backward over links): subtree sums of W and Phi, then
 //   FD_i[j] = a_j . tau_sub(j) + v_j . f_sub(j)          (+ joint-limit gradient)
 //   D_{i,s}[j, l] = S_j^T Phi_sub(deeper of j, l),s S_l(i-s) + [s = 0] (dS_j/dx_l) . W_sub(j)
+//                 + [s = 0] sum_(a,b) (S_j^T Psi_ab S_l [j above a, l above b] + (j <-> l))
 // where S = (a, v) are the twists of forward_kinematics.hpp and dS_j/dx_l is the Lie bracket
 // of the twists (the left-Jacobian derivative for two root-rotation coordinates).
 //

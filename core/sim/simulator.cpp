@@ -49,7 +49,7 @@ TorqueSource TorqueSource::from_table(TorqueTable table) {
 }
 
 Simulator::Simulator(const DynamicsModel& model, TorqueSource torques, SimulatorOptions options)
-    : model_(model), torques_(std::move(torques)), options_(options) {
+    : model_(model), active_(&model_), torques_(std::move(torques)), options_(options) {
   if (model_.robot == nullptr) throw std::invalid_argument("simulator: the dynamics model has no robot");
   const RobotModel& robot = *model_.robot;
   n_ = robot.num_coords();
@@ -122,7 +122,7 @@ void Simulator::shift_window() {
 double Simulator::residual_at(int i, bool derivatives) {
   const auto k2 = 2 * static_cast<size_t>(K_), n2 = 2 * static_cast<size_t>(n_);
   forward_kinematics_frame(*model_.robot, X_.col(2), &kin_.R[k2], &kin_.t[k2], &kin_.a[n2], &kin_.v[n2]);
-  dynamics_frame(model_, X_, kin_, 2, dyn_, derivatives);
+  dynamics_frame(*active_, X_, kin_, 2, dyn_, derivatives);
 
   // Torques u_i and their (diagonal) derivative du/dq_i.
   u_.setZero();
@@ -158,22 +158,23 @@ double Simulator::residual_at(int i, bool derivatives) {
   return r_.norm();
 }
 
-Simulator::StepInfo Simulator::solve_current(int i) {
-  const double time = i * model_.dt;
+bool Simulator::newton(int i, StepInfo& info, std::string& why) {
   const double tol = options_.tolerance * weight_scale_;
-  StepInfo info;
-  // Constant-velocity extrapolation: exact for free flight without gravity, O(dt^2) off otherwise.
-  X_.col(2) = 2.0 * X_.col(1) - X_.col(0);
   double rn = residual_at(i, true);
-  if (!std::isfinite(rn)) throw SimulationError(i, time, "the residual is not finite at the initial guess");
+  if (!std::isfinite(rn)) {
+    why = "the residual is not finite at the initial guess";
+    return false;
+  }
+  int iterations = 0;
   while (rn >= tol) {
-    if (info.iterations >= options_.max_iterations) {
+    if (iterations >= options_.max_iterations) {
       std::ostringstream os;
       os << "Newton did not converge in " << options_.max_iterations << " iterations: |residual| = " << rn
-         << " (tolerance " << tol << " = " << options_.tolerance << " x weight " << weight_scale_
-         << " N); a smaller horizon.dt or a softer contact usually helps";
-      throw SimulationError(i, time, os.str());
+         << " N (tolerance " << tol << " N = " << options_.tolerance << " x weight " << weight_scale_ << " N)";
+      why = os.str();
+      return false;
     }
+    ++iterations;
     ++info.iterations;
     lu_.compute(J_);
     dx_.noalias() = lu_.solve(-r_);
@@ -182,8 +183,10 @@ Simulator::StepInfo Simulator::solve_current(int i) {
     check_.noalias() += J_ * dx_;
     if (!dx_.allFinite() || check_.norm() > 1e-6 * (rn + J_.norm() * dx_.norm()))
       dx_ = J_.colPivHouseholderQr().solve(-r_);
-    if (!dx_.allFinite()) throw SimulationError(i, time, "the Newton step is not finite (singular Jacobian)");
-
+    if (!dx_.allFinite()) {
+      why = "the Newton step is not finite (singular Jacobian)";
+      return false;
+    }
     x_base_ = X_.col(2);
     const double f0 = rn * rn;
     double alpha = 1.0;
@@ -200,15 +203,74 @@ Simulator::StepInfo Simulator::solve_current(int i) {
       ++info.backtracks;
     }
     if (!accepted) {
+      // With the exact Jacobian the Newton step is a descent direction of |r|^2, so this is a
+      // local minimum of |r|^2 that is not a solution (J singular there).
+      X_.col(2) = x_base_;
       std::ostringstream os;
-      os << "the line search found no decrease of |residual| = " << rn << " along the Newton step (after "
-         << options_.max_backtracks << " halvings); a smaller horizon.dt usually helps";
-      throw SimulationError(i, time, os.str());
+      os << "the line search found no decrease of |residual| = " << rn << " N along the Newton step (after "
+         << options_.max_backtracks << " halvings): a local minimum of |residual| that is not a solution";
+      why = os.str();
+      return false;
     }
     if (rn >= tol) rn = residual_at(i, true);  // derivatives for the next iteration
   }
   info.residual = rn / weight_scale_;
-  return info;
+  return true;
+}
+
+Simulator::StepInfo Simulator::solve_current(int i) {
+  const double time = i * model_.dt;
+  StepInfo info;
+  std::string why;
+  // 1. Constant-velocity extrapolation: exact for free flight without gravity, O(dt^2) off otherwise.
+  X_.col(2) = 2.0 * X_.col(1) - X_.col(0);
+  if (newton(i, info, why)) return info;
+  const std::string first = why;
+
+  // 2. The previous frame (zero velocity) as the start: a different basin.
+  info.rescue = 1;
+  X_.col(2) = X_.col(1);
+  if (newton(i, info, why)) return info;
+
+  // 3. Continuation on the contact smoothing: the step with eps multiplied by 4^s, s = S..1,
+  // each stage started from the last, then the task's own model. A large eps makes the normal
+  // force (and the friction, which scales with it) smooth over a longer distance, where Newton
+  // converges from further away; the final stage solves the true residual, so the frame is as
+  // consistent as any other.
+  info.rescue = 2;
+  if (!homotopy_) homotopy_ = std::make_unique<DynamicsModel>(model_);
+  for (int stages : {2, 4}) {
+    X_.col(2) = 2.0 * X_.col(1) - X_.col(0);
+    bool ok = true;
+    for (int s = stages; s >= 1 && ok; --s) {
+      const double f = std::pow(4.0, s);
+      homotopy_->contact = model_.contact;
+      homotopy_->contact.smoothing *= f;
+      active_ = homotopy_.get();
+      ok = newton(i, info, why);
+    }
+    active_ = &model_;
+    if (ok && newton(i, info, why)) return info;
+  }
+  // 4. Continuation on the friction coefficient, 0 to mu: without friction (and without normal
+  // damping) the step is a stationary point of a smooth incremental potential, the problem
+  // Newton solves best; the non-symmetric friction coupling is then switched on gradually.
+  info.rescue = 3;
+  for (int stages : {4, 16}) {
+    X_.col(2) = 2.0 * X_.col(1) - X_.col(0);
+    bool ok = true;
+    for (int s = 0; s < stages && ok; ++s) {
+      homotopy_->contact = model_.contact;
+      homotopy_->contact.friction *= static_cast<double>(s) / stages;
+      active_ = homotopy_.get();
+      ok = newton(i, info, why);
+    }
+    active_ = &model_;
+    if (ok && newton(i, info, why)) return info;
+  }
+  throw SimulationError(i, time,
+                        first + "; restarting from the previous frame and continuation on the contact smoothing and on "
+                                "the friction did not help either (last: " + why + "); a smaller horizon.dt usually helps");
 }
 
 Eigen::VectorXd Simulator::step(int i, const Eigen::VectorXd& x_prev, const Eigen::VectorXd& x_prev2, int* iterations) {
@@ -243,6 +305,7 @@ Simulation Simulator::run(const Eigen::VectorXd& x0, const Eigen::VectorXd& x1, 
     st.max_iterations = std::max(st.max_iterations, info.iterations);
     st.backtracks += info.backtracks;
     st.max_residual = std::max(st.max_residual, info.residual);
+    if (info.rescue) st.rescued.push_back(i);
     ++st.frames;
     shift_window();
   }

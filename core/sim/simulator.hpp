@@ -3,19 +3,25 @@
 // x_{i-1} and x_{i-2}, solve
 //     FD_i(x_i; x_{i-1}, x_{i-2}) = [0 ; u_i]
 // for x_i by Newton's method on the exact Jacobian D_{i,0} (core/dynamics/dynamics_residual.hpp),
-// globalized by a backtracking (Armijo) line search on |residual|^2. The residual is the very
-// one the optimizer constrains, so a simulated motion is dynamically consistent by construction
-// and re-simulating it with its own torques reproduces it.
+// globalized by a backtracking (Armijo) line search on |residual|^2; a frame where that stalls
+// (implicit friction can leave a local minimum of |residual|^2 that is no solution) is retried
+// from x_{i-1}, then by continuation on the contact smoothing and on the friction coefficient,
+// always ending on the task's own residual, and only then reported as an error. The residual is
+// the very one the optimizer constrains, so a simulated motion is dynamically consistent by
+// construction and re-simulating it with its own torques reproduces it.
 //
 // Properties of the scheme worth knowing when reading results: the forces (gravity, contact,
 // joint-limit penalty, PD hold) are evaluated at x_i, i.e. implicitly, so the integrator is
 // first-order and slightly dissipative (energy decays at O(dt)); linear momentum is conserved
-// exactly in free flight, angular momentum to O(dt).
+// exactly in free flight, angular momentum to O(dt). The root rotation vector is continued
+// from frame to frame, not re-centred: a root that turns by nearly 2 pi about one axis (where the
+// left Jacobian is singular) would stop the Newton solve.
 //
 // Reads: DynamicsModel (robot, contacts, terrain, dt), start frames, a torque source.
 // Writes: a Trajectory (core/trajectory/trajectory.hpp) and Newton statistics. No I/O.
 #include <Eigen/Core>
 #include <Eigen/LU>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -87,6 +93,7 @@ struct SimulationStats {
   double wall_time = 0.0;         // [s], stepping and make_trajectory
   std::vector<int> iterations;    // per frame (0 for the start frames)
   std::vector<double> residual;   // per frame: final |residual| / weight_scale (0 for the start frames)
+  std::vector<int> rescued;       // frames whose first Newton solve failed and a fallback succeeded
 };
 
 // A step that did not converge: names the frame and its time.
@@ -130,13 +137,17 @@ class Simulator {
     int iterations = 0;
     int backtracks = 0;
     double residual = 0.0;  // relative
+    int rescue = 0;         // 0 first try; 1 restart from x_{i-1}; 2, 3 continuation on eps, on mu
   };
   StepInfo solve_current(int i);                   // window columns 0, 1 loaded; solves column 2
+  bool newton(int i, StepInfo& info, std::string& why);  // from the current column 2
   double residual_at(int i, bool derivatives);     // kinematics + dynamics of column 2: |r|
   void load_window_column(int c, const Eigen::VectorXd& x);
   void shift_window();
 
   const DynamicsModel& model_;
+  const DynamicsModel* active_;                 // model_, or homotopy_ during a continuation
+  std::unique_ptr<DynamicsModel> homotopy_;     // model_ with softened contact, made on first need
   TorqueSource torques_;
   SimulatorOptions options_;
   PdGains gains_;
