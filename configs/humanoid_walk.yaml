@@ -1,0 +1,32 @@
+# Expected outcome (not yet reached; see docs/results.md): the 35-DOF humanoid
+# (robots/humanoid.urdf, 64.8 kg) walks forward at about 0.4 m/s for 3 s from standing.
+# Used today as the 35-DOF benchmark task of docs/performance.md.
+schema_version: 1
+name: humanoid_walk
+description: "The humanoid walks forward at 0.4 m/s for 3 s"
+robot:
+  urdf: ../robots/humanoid.urdf
+  base: floating
+  initial:
+    root_position: [0, 0, 0.994197310]
+    root_rpy: [0, 0, 0]
+    joints: {
+      L_hip_yaw: 0.0, L_hip_roll: 0.0, L_hip_pitch: -0.25, L_knee: 0.5, L_ankle_pitch: -0.25, L_ankle_roll: 0.0,
+      R_hip_yaw: 0.0, R_hip_roll: 0.0, R_hip_pitch: -0.25, R_knee: 0.5, R_ankle_pitch: -0.25, R_ankle_roll: 0.0,
+      waist_yaw: 0.0, waist_roll: 0.0, waist_pitch: 0.0,
+      neck_yaw: 0.0, neck_pitch: 0.0,
+      L_shoulder_pitch: 0.0, L_shoulder_roll: 0.15, L_shoulder_yaw: 0.0, L_elbow: -0.4, L_wrist_yaw: 0.0, L_wrist_pitch: 0.0,
+      R_shoulder_pitch: 0.0, R_shoulder_roll: -0.15, R_shoulder_yaw: 0.0, R_elbow: -0.4, R_wrist_yaw: 0.0, R_wrist_pitch: 0.0
+    }
+horizon: {duration: 3.0, dt: 0.01, frames_per_span: 4}
+contacts:
+  links: [L_foot, R_foot]
+objectives:
+  - {type: torque, weight: 1.0e-4}
+  - {type: root_velocity, weight: 10, velocity: [0.4, 0, 0]}
+  - {type: root_height, weight: 100, height: 0.98}
+  - {type: upright, weight: 20}
+  - {type: heading, weight: 10, yaw: 0}
+  - {type: nominal_pose, weight: 0.1}
+  - {type: torque_limit, weight: 10}
+  - {type: smoothness, weight: 1.0e-6}
