@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "io/input_error.hpp"
+#include "io/name_suggestion.hpp"
 
 namespace trajopt {
 
@@ -29,20 +30,6 @@ std::string read_text(const std::string& path) {
   return ss.str();
 }
 
-std::size_t edit_distance(std::string_view a, std::string_view b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diag = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diag = up;
-    }
-  }
-  return row[b.size()];
-}
 
 // One CSV field: its text (spaces trimmed) and 1-based column of its first character.
 struct Field {
@@ -167,17 +154,9 @@ TorqueTable read_torque_table(const std::string& path, const RobotModel& model, 
     }
     if (is_trajopt_column(name, model)) continue;
     std::string msg = fmt::format("unknown column '{}': expected an actuated joint name, tau_<joint> or time", name);
-    const std::string* best = nullptr;
-    std::size_t best_d = 0;
-    for (const std::string& a : actuated)
-      for (const std::string& cand : {a, "tau_" + a}) {
-        const std::size_t d = edit_distance(name, cand);
-        if (!best || d < best_d) {
-          best = &a;
-          best_d = d;
-        }
-      }
-    if (best && best_d <= std::max<std::size_t>(2, name.size() / 3)) msg += fmt::format("; did you mean '{}'?", *best);
+    // Suggest the joint itself for a misspelt `tau_<joint>` too.
+    const std::string bare = name.rfind("tau_", 0) == 0 ? name.substr(4) : name;
+    if (const auto best = closest_name(bare, actuated)) msg += fmt::format("; did you mean '{}'?", *best);
     if (model.find_coord(joint) >= 0)
       msg = fmt::format("column '{}' names the root coordinate '{}', which is not actuated", name, joint);
     throw InputError(path, header_line, h.column, name, msg);

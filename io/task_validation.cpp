@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "io/input_error.hpp"
+#include "io/name_suggestion.hpp"
 #include "io/task_reader.hpp"
 
 namespace trajopt {
@@ -16,37 +17,10 @@ namespace {
 
 constexpr std::size_t kMaxListed = 30;  // more names than this help nobody read the message
 
-std::size_t edit_distance(std::string_view a, std::string_view b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diag = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t up = row[j];
-      const bool same =
-          std::tolower(static_cast<unsigned char>(a[i - 1])) == std::tolower(static_cast<unsigned char>(b[j - 1]));
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (same ? 0 : 1)});
-      diag = up;
-    }
-  }
-  return row[b.size()];
-}
-
 // "did you mean 'x'? The robot's joints: a, b, ... (and 12 more)".
 std::string suggest(const std::string& name, const std::vector<std::string>& valid, std::string_view what) {
   std::string out;
-  const std::string* best = nullptr;
-  std::size_t best_d = 0;
-  for (const auto& v : valid) {
-    const std::size_t d = edit_distance(name, v);
-    if (!best || d < best_d) {
-      best = &v;
-      best_d = d;
-    }
-  }
-  if (best && best_d <= std::max<std::size_t>(2, name.size() / 3))
-    out += fmt::format("did you mean '{}'? ", *best);
+  if (const auto best = closest_name(name, valid)) out += fmt::format("did you mean '{}'? ", *best);
   if (valid.empty()) return out + fmt::format("the robot has no {}", what);
   out += fmt::format("the robot's {}: ", what);
   for (std::size_t i = 0; i < valid.size() && i < kMaxListed; ++i) {
