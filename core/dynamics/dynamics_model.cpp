@@ -26,10 +26,15 @@ void DynamicsModel::finalize() {
     lo[static_cast<size_t>(s.link)] = lo[static_cast<size_t>(s.link)].cwiseMin(s.p);
     hi[static_cast<size_t>(s.link)] = hi[static_cast<size_t>(s.link)].cwiseMax(s.p);
   }
-  std::vector<double> radius(static_cast<size_t>(K), 0.0);
+  self_bound_center.assign(static_cast<size_t>(K), Eigen::Vector3d::Zero());
+  self_bound_radius.assign(static_cast<size_t>(K), 0.0);
   for (const SelfCollisionSphere& s : self_spheres) {
     const auto k = static_cast<size_t>(s.link);
-    radius[k] = std::max(radius[k], (s.p - 0.5 * (lo[k] + hi[k])).norm() + s.r);
+    self_bound_center[k] = 0.5 * (lo[k] + hi[k]);
+  }
+  for (const SelfCollisionSphere& s : self_spheres) {
+    const auto k = static_cast<size_t>(s.link);
+    self_bound_radius[k] = std::max(self_bound_radius[k], (s.p - self_bound_center[k]).norm() + s.r);
   }
   self_link_pairs.clear();
   for (int e = 0; e < static_cast<int>(self_pairs.size()); ++e) {
@@ -40,10 +45,6 @@ void DynamicsModel::finalize() {
       lp.a = a;
       lp.b = b;
       lp.begin = e;
-      lp.center_a = 0.5 * (lo[static_cast<size_t>(a)] + hi[static_cast<size_t>(a)]);
-      lp.center_b = 0.5 * (lo[static_cast<size_t>(b)] + hi[static_cast<size_t>(b)]);
-      lp.radius_a = radius[static_cast<size_t>(a)];
-      lp.radius_b = radius[static_cast<size_t>(b)];
       self_link_pairs.push_back(lp);
     }
     self_link_pairs.back().end = e + 1;

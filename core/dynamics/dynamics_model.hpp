@@ -26,9 +26,12 @@ struct DynamicsModel {
   std::vector<std::pair<int, int>> self_pairs;
   SelfCollisionParams self_collision;
   double dt = 0.01;              // [s]
-  // self_pairs grouped by link pair with bounding spheres (finalize() orders self_pairs by
-  // link pair, lower link first, drops pairs on one link, and fills this).
+  // For the broad phase (finalize() orders self_pairs by link pair, lower link first, drops
+  // pairs on one link, and fills these): self_pairs grouped by link pair, and per link k the
+  // bounding sphere of its self-collision spheres in its frame (radius 0: none).
   std::vector<SelfCollisionLinkPair> self_link_pairs;
+  std::vector<Eigen::Vector3d> self_bound_center;  // [k] [m]
+  std::vector<double> self_bound_radius;           // [k] [m]
   // ancestor[a * K + b]: link a is b or an ancestor of b (precomputed by finalize()).
   std::vector<char> ancestor;
 

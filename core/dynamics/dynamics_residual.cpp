@@ -18,6 +18,7 @@ struct Scratch {
   std::vector<Mat6> Phi;     // [s * K + k]
   std::vector<Mat6> Psi;     // [e] self-collision cross map of link pair e (twist of b -> W_a)
   std::vector<Eigen::Vector3d> centre;  // [q] self-collision sphere centres at frame i
+  std::vector<Eigen::Vector3d> bound;   // [k] centre of link k's bounding sphere at frame i
   std::vector<size_t> active;          // link pairs e with a nonzero self-collision term
   std::vector<int> chain_a, chain_b;   // coordinates moving link a, link b
   std::vector<Vec6> twist_a;           // their twists at frame i
@@ -141,22 +142,25 @@ void dynamics_frame(const DynamicsModel& model, const Eigen::Ref<const Eigen::Ma
   // from a twist of a to W_b), does not fit the per-link maps and is added after stage 3.
   sc.active.clear();
   if (model.self_collision.enabled) {
-    const double margin = kSelfCollisionCutoff * model.self_collision.smoothing;
+    const double margin = model.self_collision.cutoff * model.self_collision.smoothing;
     sc.centre.resize(model.self_spheres.size());
     for (size_t q = 0; q < model.self_spheres.size(); ++q) {
       const SelfCollisionSphere& sp = model.self_spheres[q];
       sc.centre[q] = kin.rot(i, sp.link) * sp.p + kin.pos(i, sp.link);
     }
+    sc.bound.resize(static_cast<size_t>(K));
+    for (int k = 0; k < K; ++k)
+      if (model.self_bound_radius[static_cast<size_t>(k)] > 0.0)
+        sc.bound[static_cast<size_t>(k)] = kin.rot(i, k) * model.self_bound_center[static_cast<size_t>(k)] + kin.pos(i, k);
     for (size_t e = 0; e < model.self_link_pairs.size(); ++e) {
       const SelfCollisionLinkPair& lp = model.self_link_pairs[e];
       // Broad phase: bounding spheres farther apart than the cutoff leave every pair at zero;
       // so does a sphere of a farther than that from b's bounding sphere (pairs are sorted by
       // their sphere on a: skip its run).
-      const Eigen::Vector3d Ba = kin.rot(i, lp.a) * lp.center_a + kin.pos(i, lp.a);
-      const Eigen::Vector3d Bb = kin.rot(i, lp.b) * lp.center_b + kin.pos(i, lp.b);
-      const double reach_ab = lp.radius_a + lp.radius_b + margin;
-      if ((Ba - Bb).squaredNorm() > reach_ab * reach_ab) continue;
       const auto as = static_cast<size_t>(lp.a), bs = static_cast<size_t>(lp.b);
+      const Eigen::Vector3d& Bb = sc.bound[bs];
+      const double Rb = model.self_bound_radius[bs], reach_ab = model.self_bound_radius[as] + Rb + margin;
+      if ((sc.bound[as] - Bb).squaredNorm() > reach_ab * reach_ab) continue;
       Mat6& Psi = sc.Psi[e];
       Psi.setZero();
       bool any = false;
@@ -166,7 +170,7 @@ void dynamics_frame(const DynamicsModel& model, const Eigen::Ref<const Eigen::Ma
                                   &B = model.self_spheres[static_cast<size_t>(qb)];
         const Eigen::Vector3d &ca = sc.centre[static_cast<size_t>(qa)], &cb = sc.centre[static_cast<size_t>(qb)];
         if ((q == lp.begin || model.self_pairs[static_cast<size_t>(q - 1)].first != qa) &&
-            (ca - Bb).squaredNorm() > (A.r + lp.radius_b + margin) * (A.r + lp.radius_b + margin)) {
+            (ca - Bb).squaredNorm() > (A.r + Rb + margin) * (A.r + Rb + margin)) {
           while (q + 1 < lp.end && model.self_pairs[static_cast<size_t>(q + 1)].first == qa) ++q;
           continue;
         }

@@ -60,7 +60,7 @@ SelfCollisionTerm self_collision_pair(const SelfCollisionParams& p, const Eigen:
   SelfCollisionTerm t;
   const double rho = d.norm();
   t.overlap = rsum - rho;
-  if (t.overlap < -kSelfCollisionCutoff * p.smoothing || rho < 1e-12) return t;
+  if (t.overlap < -p.cutoff * p.smoothing || rho < 1e-12) return t;
   t.active = true;
   // softplus and logistic (contact_force.hpp) sharing one exponential.
   const double u = t.overlap / p.smoothing, e = std::exp(-std::abs(u));

@@ -21,6 +21,10 @@ namespace trajopt {
 struct SelfCollisionParams {
   double stiffness = 1.0e3;  // k_s [N/m]: about k_s z [N] at overlap z >> eps
   double smoothing = 0.005;  // eps [m]
+  // A pair with overlap z < -cutoff * eps (clearance above cutoff * eps) is exactly zero. At
+  // the default 18, V, its gradient and Hessian there are below 5e-16 (double precision) times
+  // k_s eps^2, k_s eps and k_s; a smaller cutoff checks fewer pairs (10: below 5e-9 of those).
+  double cutoff = 18.0;      // [eps]
   bool enabled = false;
 };
 
@@ -30,17 +34,11 @@ struct SelfCollisionSphere {
   double r = 0.0;                              // radius [m]
 };
 
-// A pair whose overlap z is below -kSelfCollisionCutoff * eps is exactly zero: there V, its
-// gradient and Hessian are below 5e-16 (double precision) times k_s eps^2, k_s eps and k_s.
-inline constexpr double kSelfCollisionCutoff = 18.0;
-
-// The sphere pairs of one link pair (a < b), contiguous in DynamicsModel::self_pairs, with a
-// bounding sphere per link for a broad phase (built by DynamicsModel::finalize()).
+// The sphere pairs of one link pair (a < b), contiguous in DynamicsModel::self_pairs (built by
+// DynamicsModel::finalize()).
 struct SelfCollisionLinkPair {
   int a = 0, b = 0;                            // reduced links, a < b
   int begin = 0, end = 0;                      // [begin, end) in self_pairs
-  Eigen::Vector3d center_a = Eigen::Vector3d::Zero(), center_b = Eigen::Vector3d::Zero();  // link frames [m]
-  double radius_a = 0.0, radius_b = 0.0;       // [m]
 };
 
 struct SelfCollisionTerm {
