@@ -278,6 +278,13 @@ RobotDescription read_urdf(const std::string& path, const UrdfOptions& options) 
       throw InputError(path, line, 0, "joint '" + name + "'", "zero joint axis");
     if (jd.has_limits && jd.lower > jd.upper)
       throw InputError(path, line, 0, "joint '" + name + "'", "lower limit above upper limit");
+    // lower == upper (typically 0 = 0, an exporter's placeholder) would lock a moving joint
+    // through the limit penalty; read it as "no position limit".
+    if (jd.has_limits && jd.lower == jd.upper && jd.kind != JointKind::Fixed) {
+      jd.has_limits = false;
+      spdlog::warn("{}:{}: joint '{}' has lower == upper = {}; treated as having no position limit", path, line, name,
+                   jd.lower);
+    }
     if (const auto mo = index.mimic_offset.find(name); mo != index.mimic_offset.end() && jd.kind != JointKind::Fixed) {
       // A frozen mimic joint is a fixed joint whose origin includes its motion at the offset.
       const double q = mo->second;
