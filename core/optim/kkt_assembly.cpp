@@ -55,7 +55,7 @@ void projected_constraint(const CubicBSpline& sp, const DynamicsBatch& dyn, int 
 }  // namespace
 
 void assemble_kkt(const TrajectoryProblem& p, const ProblemEvaluation& e, double gamma, double delta, KktSystem& out) {
-  const int n = p.n(), nc = p.nc(), Z = p.num_control_points(), F = p.num_frames();
+  const int n = p.n(), nc = p.nc(), Z = p.num_control_points();
   const int b = p.point_block(), B = p.kkt_block(), D = p.kkt_blocks();
   const CubicBSpline& sp = p.spline;
   out.K.resize(D, B);
@@ -147,7 +147,6 @@ void assemble_kkt(const TrajectoryProblem& p, const ProblemEvaluation& e, double
     }
     out.rhs.segment(static_cast<Eigen::Index>(Jb) * B + local(j), n) = -out.gradient.segment(static_cast<Eigen::Index>(j) * n, n);
   }
-  (void)F;
 }
 
 void redamp_kkt(const TrajectoryProblem& p, double gamma_old, double gamma_new, KktSystem& out) {

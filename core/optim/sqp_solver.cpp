@@ -156,9 +156,11 @@ SqpResult solve_sqp(SolverBackend& backend, const SqpOptions& o, const SqpCallba
     res.status = SqpStatus::IterationLimit;
     res.message = "no iterations were allowed";
   }
-  if (res.status != SqpStatus::Converged && better(best, v)) backend.set_iterate(best_C);
-  if (res.status != SqpStatus::Converged) v = better(best, v) ? best : v;
-  if (better(best, v)) v = best;
+  // A converged iterate is the answer; otherwise hand back the best one seen.
+  if (res.status != SqpStatus::Converged && better(best, v)) {
+    backend.set_iterate(best_C);
+    v = best;
+  }
   res.f = v.f;
   res.c_inf = v.c_inf;
   res.seconds = since(t_start);
