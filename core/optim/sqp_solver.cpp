@@ -55,7 +55,9 @@ SqpResult solve_sqp(SolverBackend& backend, const SqpOptions& o, const SqpCallba
   // a step near the constraint manifold that trades a little feasibility for progress (the
   // Maratos effect of an l1 merit) is not cut down to nothing.
   std::vector<PointValues> recent{v};
-  constexpr size_t kMemory = 4;
+  // Without constraints there is no Maratos effect to escape, and a monotone search converges
+  // where the non-monotone one lets the objective wander (measured on configs/ur5_reach.yaml).
+  const auto kMemory = static_cast<size_t>(v.c_l1 > 0.0 ? std::max(1, o.nonmonotone_memory) : 1);
   for (int k = 1; k <= o.max_iterations; ++k) {
     if (cb.stop && cb.stop->load()) {
       res.status = SqpStatus::Interrupted;
