@@ -56,7 +56,10 @@ void DynamicsBatch::resize(int num_frames, int num_coords, int num_contacts, boo
   contacts = num_contacts;
   FD.setZero(num_coords, num_frames);
   const auto nn = static_cast<size_t>(num_coords) * static_cast<size_t>(num_coords);
-  if (derivatives) D.assign(static_cast<size_t>(num_frames) * 3 * nn, 0.0);
+  // dynamics_frame overwrites every block it computes, so keep the storage (and skip zeroing
+  // hundreds of MB per call) when its size is unchanged; frames 0 and 1 stay zero.
+  if (derivatives && D.size() != static_cast<size_t>(num_frames) * 3 * nn)
+    D.assign(static_cast<size_t>(num_frames) * 3 * nn, 0.0);
   const auto nc = static_cast<size_t>(num_frames) * static_cast<size_t>(num_contacts);
   force.assign(nc, Eigen::Vector3d::Zero());
   penetration.assign(nc, 0.0);

@@ -272,19 +272,30 @@ Eigen::MatrixXd three_frames(const RobotModel& m, const DynamicsModel& dm, std::
   return X;
 }
 
-TEST_P(DynamicsDerivativeTest, MatchCentralDifferencesInAndOutOfContact) {
-  const RobotCase rc = GetParam();
-  TRAJOPT_SKIP_IF_NO_SHARED(rc);
+// The robot with a floating base, and the dynamics model both derivative tests start from: its
+// leaf contact spheres on the rough terrain, with normal damping on (not finalized).
+RobotModel load_floating(const RobotCase& rc) {
   UrdfOptions uo;
   uo.package_path = {testing::shared_robots_dir()};
-  const RobotModel m = load_robot(rc.urdf, BaseType::Floating, uo);
+  return load_robot(rc.urdf, BaseType::Floating, uo);
+}
+
+DynamicsModel contact_model(const RobotModel& m) {
   DynamicsModel dm;
   dm.robot = &m;
   dm.contacts = leaf_contact_spheres(m);
-  ASSERT_FALSE(dm.contacts.empty()) << rc.name << " has no contact spheres";
   dm.terrain = rough_terrain();
   dm.contact.damping = 0.3;
   dm.dt = 0.01;
+  return dm;
+}
+
+TEST_P(DynamicsDerivativeTest, MatchCentralDifferencesInAndOutOfContact) {
+  const RobotCase rc = GetParam();
+  TRAJOPT_SKIP_IF_NO_SHARED(rc);
+  const RobotModel m = load_floating(rc);
+  DynamicsModel dm = contact_model(m);
+  ASSERT_FALSE(dm.contacts.empty()) << rc.name << " has no contact spheres";
   dm.finalize();
   std::mt19937 rng(17);
   const int n = m.num_coords();
@@ -332,15 +343,8 @@ TEST_P(DynamicsDerivativeTest, MatchCentralDifferencesInAndOutOfContact) {
 TEST_P(DynamicsDerivativeTest, SelfCollisionMatchesCentralDifferences) {
   const RobotCase rc = GetParam();
   TRAJOPT_SKIP_IF_NO_SHARED(rc);
-  UrdfOptions uo;
-  uo.package_path = {testing::shared_robots_dir()};
-  const RobotModel m = load_robot(rc.urdf, BaseType::Floating, uo);
-  DynamicsModel dm;
-  dm.robot = &m;
-  dm.contacts = leaf_contact_spheres(m);
-  dm.terrain = rough_terrain();
-  dm.contact.damping = 0.3;
-  dm.dt = 0.01;
+  const RobotModel m = load_floating(rc);
+  DynamicsModel dm = contact_model(m);
   dm.self_spheres = self_collision_spheres(m);
   dm.self_pairs = self_collision_pairs(m, dm.self_spheres);
   dm.self_collision.enabled = true;

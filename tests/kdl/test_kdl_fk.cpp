@@ -11,6 +11,7 @@
 #include "core/kinematics/forward_kinematics.hpp"
 #include "core/kinematics/so3.hpp"
 #include "io/urdf_reader.hpp"
+#include "kdl/kdl_joint_map.hpp"
 #include "test_support.hpp"
 
 namespace trajopt {
@@ -29,21 +30,10 @@ TEST_P(KdlFkTest, LinkPosesMatchKdl) {
   KDL::Tree tree;
   ASSERT_TRUE(kdl_parser::treeFromFile(rc.urdf, tree)) << rc.urdf;
   KDL::TreeFkSolverPos_recursive fk(tree);
-  // Map our coordinates onto KDL's joint numbering.
-  std::vector<int> kdl_index(static_cast<size_t>(m.num_coords()), -1);
-  std::vector<std::pair<unsigned, double>> frozen_q;  // mimic joints trajopt froze
-  for (const auto& [name, el] : tree.getSegments()) {
-    const KDL::Joint& jt = GetTreeElementSegment(el).getJoint();
-    if (jt.getType() == KDL::Joint::None) continue;
-    const int c = m.find_coord(jt.getName());
-    bool frozen = false;
-    for (const auto& [fname, value] : m.frozen_joints)
-      if (fname == jt.getName()) frozen_q.emplace_back(GetTreeElementQNr(el), value), frozen = true;
-    if (frozen) continue;
-    ASSERT_GE(c, 0) << "KDL joint " << jt.getName() << " unknown to trajopt";
-    kdl_index[static_cast<size_t>(c)] = static_cast<int>(GetTreeElementQNr(el));
-  }
-  for (int idx : kdl_index) ASSERT_GE(idx, 0);
+  const testing::KdlJointMap map = testing::map_kdl_joints(m, tree);
+  ASSERT_TRUE(map.error.empty()) << map.error;
+  const std::vector<int>& kdl_index = map.index;
+  const auto& frozen_q = map.frozen;
 
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> u(-3.0, 3.0);

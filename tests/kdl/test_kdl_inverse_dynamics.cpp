@@ -29,6 +29,7 @@
 
 #include "core/dynamics/dynamics_residual.hpp"
 #include "io/urdf_reader.hpp"
+#include "kdl/kdl_joint_map.hpp"
 #include "test_support.hpp"
 
 namespace trajopt {
@@ -103,22 +104,11 @@ TEST_P(KdlInverseDynamicsTest, ResidualConvergesToRneAtFirstOrder) {
   ASSERT_TRUE(kdl_parser::treeFromFile(rc.urdf, tree)) << rc.urdf;
   const Eigen::Vector3d& g = m.gravity;
   KDL::TreeIdSolver_RNE rne(tree, KDL::Vector(g.x(), g.y(), g.z()));
-  // Map our coordinates onto KDL's joint numbering (as test_kdl_fk.cpp); mimic joints that
-  // trajopt froze stay at their value with zero velocity and acceleration.
-  std::vector<int> kdl_index(static_cast<size_t>(n), -1);
-  std::vector<std::pair<unsigned, double>> frozen_q;
-  for (const auto& [name, el] : tree.getSegments()) {
-    const KDL::Joint& jt = GetTreeElementSegment(el).getJoint();
-    if (jt.getType() == KDL::Joint::None) continue;
-    bool frozen = false;
-    for (const auto& [fname, value] : m.frozen_joints)
-      if (fname == jt.getName()) frozen_q.emplace_back(GetTreeElementQNr(el), value), frozen = true;
-    if (frozen) continue;
-    const int c = m.find_coord(jt.getName());
-    ASSERT_GE(c, 0) << "KDL joint " << jt.getName() << " unknown to trajopt";
-    kdl_index[static_cast<size_t>(c)] = static_cast<int>(GetTreeElementQNr(el));
-  }
-  for (int idx : kdl_index) ASSERT_GE(idx, 0);
+  // Mimic joints that trajopt froze stay at their value with zero velocity and acceleration.
+  const testing::KdlJointMap map = testing::map_kdl_joints(m, tree);
+  ASSERT_TRUE(map.error.empty()) << map.error;
+  const std::vector<int>& kdl_index = map.index;
+  const auto& frozen_q = map.frozen;
 
   const SmoothMotion motion(m, 1234u);
   constexpr int kEval = 200;
