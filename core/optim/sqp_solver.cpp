@@ -122,12 +122,22 @@ SqpResult solve_sqp(SolverBackend& backend, const SqpOptions& o, const SqpCallba
       continue;
     }
     failures = 0;
-    const double f_prev = v.f;
+    const double f_prev = v.f, v_prev_l1 = v.c_l1;
     backend.accept(alpha);
     v = backend.evaluate();
     recent.push_back(v);
     if (recent.size() > kMemory) recent.erase(recent.begin());
-    gamma = alpha >= 1.0 ? std::max(gamma / 3.0, o.min_damping) : std::min(gamma * (alpha < 0.25 ? 4.0 : 2.0), o.max_damping);
+    // Levenberg-Marquardt update from the agreement of the merit's actual decrease with the one
+    // the Gauss-Newton model predicts for this alpha (quadratic in f, linear in the constraints,
+    // which the step drives to zero): a full step that the model predicts well shrinks the
+    // damping, a poor prediction or a cut step grows it.
+    const double quad = std::max(0.0, -2.0 * (step.model_decrease + step.grad_dot_step));  // dc^T H dc
+    const double predicted = -(alpha * step.grad_dot_step + 0.5 * alpha * alpha * quad) + alpha * mu * v_prev_l1;
+    const double rho = predicted > 0.0 ? (phi0 - phit) / predicted : 0.0;
+    if (alpha >= 1.0 && rho > 0.75)
+      gamma = std::max(gamma / 3.0, o.min_damping);
+    else if (alpha < 1.0 || rho < 0.25)
+      gamma = std::min(gamma * (alpha < 0.25 ? 4.0 : 2.0), o.max_damping);
     rec.f = v.f;
     rec.c_inf = v.c_inf;
     rec.merit = merit(v);
@@ -135,7 +145,7 @@ SqpResult solve_sqp(SolverBackend& backend, const SqpOptions& o, const SqpCallba
     rec.alpha = alpha;
     rec.damping = gamma;
     rec.stationarity = step.stationarity;
-    rec.ratio = (phi0 - phit) / std::max(1e-300, -alpha * dphi);
+    rec.ratio = rho;
     rec.seconds = since(t_iter);
     res.history.push_back(rec);
     if (cb.on_iteration) cb.on_iteration(rec);

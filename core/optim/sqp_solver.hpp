@@ -25,7 +25,7 @@ struct SqpOptions {
   double armijo = 1e-4;
   double min_step = 1e-4;               // smallest line-search fraction tried
   double body_weight = 1.0;             // m g [N], scales the constraint tolerance
-  int nonmonotone_memory = 4;           // merits the line search may compare against (constrained problems)
+  int nonmonotone_memory = 1;           // merits the line search may compare against (constrained problems)
 };
 
 struct IterationRecord {

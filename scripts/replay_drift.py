@@ -1,0 +1,54 @@
+#!/usr/bin/env python3
+"""Open-loop replay of an optimized motion: how far does the simulated root leave the optimized one?
+
+    scripts/replay_drift.py TASK.yaml RESULT_DIR [--duration 1.0] [--trajopt build/apps/trajopt] [--set K=V]...
+
+Runs `trajopt simulate TASK --torques RESULT_DIR/trajectory.csv` (the optimized joint torques,
+applied open loop from the same start) and prints the largest distance between the simulated and
+the optimized root position [m] up to a few times, and overall. Exit code 0; the numbers are the
+result (a measurement, not a test).
+"""
+import argparse
+import csv
+import math
+import os
+import subprocess
+import sys
+import tempfile
+
+
+def read_root(path):
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    return [(float(r["time"]), float(r["root_x"]), float(r["root_y"]), float(r["root_z"])) for r in rows]
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("task")
+    ap.add_argument("result_dir")
+    ap.add_argument("--duration", type=float, default=1.0, help="replayed time [s] (default 1)")
+    ap.add_argument("--trajopt", default=os.path.join(os.path.dirname(__file__), "..", "build", "apps", "trajopt"))
+    ap.add_argument("--set", action="append", default=[], help="task overrides the optimization used")
+    a = ap.parse_args()
+    optimized = read_root(os.path.join(a.result_dir, "trajectory.csv"))
+    with tempfile.TemporaryDirectory() as tmp:
+        cmd = [a.trajopt, "-q", "simulate", a.task, "--torques", os.path.join(a.result_dir, "trajectory.csv"),
+               "--duration", str(a.duration), "--out", tmp]
+        for s in a.set:
+            cmd += ["--set", s]
+        subprocess.run(cmd, check=True)
+        simulated = read_root(os.path.join(tmp, "trajectory.csv"))
+    worst, marks = 0.0, {}
+    checkpoints = [t for t in (0.1, 0.25, 0.5, 1.0, 2.0, 4.0) if t <= a.duration + 1e-9]
+    for (t, x, y, z), (_, xo, yo, zo) in zip(simulated, optimized):
+        worst = max(worst, math.dist((x, y, z), (xo, yo, zo)))
+        for c in checkpoints:
+            if c not in marks and t >= c - 1e-9:
+                marks[c] = worst
+    print(" ".join(f"{c:g}s: {1e3 * marks.get(c, worst):.1f} mm" for c in checkpoints) + f" | max {1e3 * worst:.1f} mm")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
