@@ -13,7 +13,7 @@ robot:
       L_hip_yaw: 0.0, L_hip_roll: 0.0, L_hip_pitch: -0.35, L_knee: 0.7, L_ankle_pitch: -0.35, L_ankle_roll: 0.0,
       R_hip_yaw: 0.0, R_hip_roll: 0.0, R_hip_pitch: -0.35, R_knee: 0.7, R_ankle_pitch: -0.35, R_ankle_roll: 0.0
     }
-horizon: {duration: 3.0, dt: 0.01, frames_per_span: 4}
+horizon: {duration: 3.0, dt: 0.01, frames_per_span: 2}   # 2 frames per knot span: the per-frame dynamics need the resolution (docs/results.md)
 contacts:
   links: [L_foot, R_foot]
 objectives:
@@ -22,5 +22,6 @@ objectives:
   - {type: root_height, weight: 100, height: 0.85}
   - {type: upright, weight: 20}
   - {type: heading, weight: 10, yaw: 0}
-  - {type: torque_limit, weight: 1}
+  - {type: torque_limit, weight: 10}
   - {type: smoothness, weight: 1.0e-6}
+  - {type: root_wrench, weight: 10}                       # every frame in balance, not only on average (docs/results.md)

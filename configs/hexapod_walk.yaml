@@ -17,7 +17,7 @@ robot:
       MR_hip_yaw: 0.0, MR_hip_pitch: -0.4, MR_knee: 1.5,
       RR_hip_yaw: 0.0, RR_hip_pitch: -0.4, RR_knee: 1.5
     }
-horizon: {duration: 4.0, dt: 0.01, frames_per_span: 4}
+horizon: {duration: 4.0, dt: 0.01, frames_per_span: 2}   # 2 frames per knot span: the per-frame dynamics need the resolution (docs/results.md)
 contacts:
   links: [FL_foot, ML_foot, RL_foot, FR_foot, MR_foot, RR_foot]
 objectives:
@@ -27,3 +27,5 @@ objectives:
   - {type: upright, weight: 10}
   - {type: heading, weight: 10, yaw: 0}
   - {type: smoothness, weight: 1.0e-5}
+  - {type: root_wrench, weight: 10}                       # every frame in balance, not only on average (docs/results.md)
+  - {type: torque_limit, weight: 10}                      # stay within the URDF effort limits

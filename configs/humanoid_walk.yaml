@@ -18,7 +18,7 @@ robot:
       L_shoulder_pitch: 0.0, L_shoulder_roll: 0.15, L_shoulder_yaw: 0.0, L_elbow: -0.4, L_wrist_yaw: 0.0, L_wrist_pitch: 0.0,
       R_shoulder_pitch: 0.0, R_shoulder_roll: -0.15, R_shoulder_yaw: 0.0, R_elbow: -0.4, R_wrist_yaw: 0.0, R_wrist_pitch: 0.0
     }
-horizon: {duration: 3.0, dt: 0.01, frames_per_span: 4}
+horizon: {duration: 3.0, dt: 0.01, frames_per_span: 2}   # 2 frames per knot span: the per-frame dynamics need the resolution (docs/results.md)
 contacts:
   links: [L_foot, R_foot]
 objectives:
@@ -30,3 +30,4 @@ objectives:
   - {type: nominal_pose, weight: 0.1}
   - {type: torque_limit, weight: 10}
   - {type: smoothness, weight: 1.0e-6}
+  - {type: root_wrench, weight: 10}                       # every frame in balance, not only on average (docs/results.md)

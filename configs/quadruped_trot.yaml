@@ -16,7 +16,7 @@ robot:
       RL_hip_roll: 0.0, RL_hip_pitch: 0.8, RL_knee: -1.6,
       RR_hip_roll: 0.0, RR_hip_pitch: 0.8, RR_knee: -1.6
     }
-horizon: {duration: 3.0, dt: 0.01, frames_per_span: 4}
+horizon: {duration: 3.0, dt: 0.01, frames_per_span: 2}   # 2 frames per knot span: the per-frame dynamics need the resolution (docs/results.md)
 contacts:
   links: [FL_foot, FR_foot, RL_foot, RR_foot]
 objectives:
@@ -25,5 +25,6 @@ objectives:
   - {type: root_height, weight: 100, height: 0.326550952}
   - {type: upright, weight: 10}
   - {type: heading, weight: 10, yaw: 0}
-  - {type: torque_limit, weight: 1}
+  - {type: torque_limit, weight: 10}
   - {type: smoothness, weight: 1.0e-6}
+  - {type: root_wrench, weight: 10}                       # every frame in balance, not only on average (docs/results.md)

@@ -22,7 +22,7 @@ robot:
     }
   # no final pose: where the spider ends up is the optimizer's choice
 
-horizon: {duration: 4.0, dt: 0.01, frames_per_span: 4}   # 401 frames, 100 knot spans
+horizon: {duration: 4.0, dt: 0.01, frames_per_span: 2}   # 2 frames per knot span: the per-frame dynamics need the resolution (docs/results.md)
 
 contacts:
   links: [FL_foot, FR_foot, RL_foot, RR_foot]   # spheres from the feet's collision geometry
@@ -34,3 +34,5 @@ objectives:
   - {type: upright, weight: 10}                           # trunk level
   - {type: heading, weight: 10, yaw: 0}                   # keep pointing along +x
   - {type: smoothness, weight: 1.0e-5}                    # damp jitter
+  - {type: root_wrench, weight: 10}                       # every frame in balance, not only on average (docs/results.md)
+  - {type: torque_limit, weight: 10}                      # stay within the URDF effort limits
