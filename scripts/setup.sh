@@ -16,7 +16,7 @@ PACKAGES=(
   libeigen3-dev liburdfdom-dev libtinyxml2-dev libyaml-cpp-dev libcli11-dev
   libspdlog-dev libfmt-dev nlohmann-json3-dev libassimp-dev libosmesa6-dev
   libgtest-dev liborocos-kdl-dev libkdl-parser-dev
-  ffmpeg python3-matplotlib
+  ffmpeg python3-matplotlib python3-yaml
 )
 
 say() { printf '==> %s\n' "$*"; }

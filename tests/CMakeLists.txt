@@ -56,3 +56,21 @@ endif()
 if(TRAJOPT_HAVE_CUDA)
   add_subdirectory(gpu)
 endif()
+
+# The sweep scripts (scripts/sweep, scripts/plot_sweep.py): Python unittest files run with the
+# Python that has Debian's python3-yaml and python3-matplotlib (/usr/bin first: a python3 of
+# pyenv or a venv earlier on PATH may lack them), against the built trajopt.
+find_program(TRAJOPT_PYTHON3 NAMES python3 HINTS /usr/bin DOC "Python 3 with yaml and matplotlib, for the sweep tests")
+if(TRAJOPT_PYTHON3)
+  foreach(name sweep_file local_run gpu_assignment plot)
+    add_test(NAME sweep_${name} COMMAND ${TRAJOPT_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/sweep/test_${name}.py -v)
+    set_tests_properties(sweep_${name} PROPERTIES LABELS sweep TIMEOUT 600
+                         ENVIRONMENT "TRAJOPT=$<TARGET_FILE:trajopt>")
+  endforeach()
+  # A real single-node Slurm cluster (installs slurm-wlm and munge when missing); 77 = skipped, with a message.
+  add_test(NAME sweep_slurm_cluster COMMAND ${TRAJOPT_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/sweep/slurm_cluster_test.py)
+  set_tests_properties(sweep_slurm_cluster PROPERTIES LABELS sweep TIMEOUT 900 SKIP_RETURN_CODE 77
+                       ENVIRONMENT "TRAJOPT=$<TARGET_FILE:trajopt>" RUN_SERIAL TRUE)
+else()
+  message(WARNING "trajopt: no python3 found: the sweep tests are not registered")
+endif()

@@ -1,0 +1,1 @@
+"""The parameter sweep runner behind scripts/sweep (docs/sweeps.md)."""
