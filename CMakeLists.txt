@@ -34,6 +34,7 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(assimp REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+find_package(PNG REQUIRED)
 
 # CUDA backend: built whenever nvcc is found, otherwise the build is CPU-only and says so.
 set(TRAJOPT_HAVE_CUDA OFF)

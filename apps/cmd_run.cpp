@@ -20,6 +20,7 @@
 #include "core/optim/sqp_solver.hpp"
 #include "core/trajectory/trajectory.hpp"
 #include "io/input_error.hpp"
+#include "io/render/render_after_run.hpp"
 #include "io/result_reader.hpp"
 #include "io/result_writer.hpp"
 #include "io/task_setup.hpp"
@@ -114,6 +115,7 @@ int run_one(const std::string& path, const std::vector<std::string>& overrides, 
   for (const auto& [name, value] : backend.term_values()) info["terms"][name] = 2.0 * value;
   const std::string dir = out_opt.empty() ? setup.task.output.directory : out_opt;
   write_result(dir, setup, traj, info, setup.task.output.csv, setup.task.output.json);
+  render::render_after_run(setup, traj, dir);  // when output.render.enabled: frames into <dir>/frames
   const double dx = traj.X.rows() >= 3 && setup.model.num_root() ? traj.X(0, traj.num_frames() - 1) - traj.X(0, 0) : 0.0;
   spdlog::info("{}: {} after {} iterations in {:.1f} s: {}; objective {:.4e}, |C| {:.2e} of the body weight, root moved {:.3f} m; wrote {}",
                setup.task.name, to_string(res.status), res.iterations, res.seconds, res.message, 2.0 * res.f,

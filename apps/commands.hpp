@@ -13,5 +13,6 @@ Runner add_bench_dynamics(CLI::App& app);
 Runner add_run(CLI::App& app);
 Runner add_bench(CLI::App& app);
 Runner add_simulate(CLI::App& app);
+Runner add_render(CLI::App& app);
 
 }  // namespace trajopt::app

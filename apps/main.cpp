@@ -33,6 +33,7 @@ int main(int argc, char** argv) {
   sub("bench-dynamics", "Time the CPU dynamics stages (kinematics, residual, derivatives) per frame and link",
       app::add_bench_dynamics);
   sub("simulate", "Simulate a task's robot forward through the dynamics and write the trajectory", app::add_simulate);
+  sub("render", "Render a result off-screen into PNG frames (for a video: scripts/frames_to_mp4.sh)", app::add_render);
 
   try {
     app.parse(argc, argv);

@@ -18,6 +18,7 @@
 #include <utility>
 
 #include "io/input_error.hpp"
+#include "io/render/render_options.hpp"
 
 namespace trajopt {
 
@@ -684,12 +685,39 @@ OutputSpec read_output(const Reader& r, const Entry* e, const std::string& task_
   if (const Entry* x = m.find("csv")) out.csv = r.boolean(*x);
   if (const Entry* x = m.find("json")) out.json = r.boolean(*x);
   if (const Entry* x = m.find("render")) {
-    const Map rm(r, *x, {"enabled", "fps", "width", "height", "camera"});
+    const Map rm(r, *x, {"enabled", "fps", "width", "height", "camera", "overlays"});
     if (const Entry* y = rm.find("enabled")) out.render.enabled = r.boolean(*y);
     if (const Entry* y = rm.find("fps")) out.render.fps = positive(r, *y);
-    if (const Entry* y = rm.find("width")) out.render.width = int_at_least(r, *y, 1);
-    if (const Entry* y = rm.find("height")) out.render.height = int_at_least(r, *y, 1);
-    if (const Entry* y = rm.find("camera")) out.render.camera = r.name(*y);
+    for (const char* key : {"width", "height"})
+      if (const Entry* y = rm.find(key)) {
+        const int v = int_at_least(r, *y, 16);
+        if (v > 8192) r.fail_value(*y, fmt::format("at most 8192 pixels, got {}", v));
+        (std::string(key) == "width" ? out.render.width : out.render.height) = v;
+      }
+    if (const Entry* y = rm.find("camera")) {
+      out.render.camera = r.name(*y);
+      try {
+        render::parse_camera_mode(out.render.camera);
+      } catch (const std::invalid_argument& ex) {
+        r.fail_value(*y, ex.what());
+      }
+    }
+    if (const Entry* y = rm.find("overlays")) {
+      // A list of names, or one comma-separated name.
+      if (y->value.IsSequence()) {
+        out.render.overlays.clear();
+        for (const Entry& item : r.list(*y, "overlay names"))
+          out.render.overlays += (out.render.overlays.empty() ? "" : ",") + r.name(item);
+        if (out.render.overlays.empty()) out.render.overlays = "none";
+      } else {
+        out.render.overlays = r.name(*y);
+      }
+      try {
+        render::parse_overlays(out.render.overlays);
+      } catch (const std::invalid_argument& ex) {
+        r.fail_value(*y, ex.what());
+      }
+    }
   }
   return out;
 }

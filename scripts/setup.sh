@@ -14,7 +14,7 @@ set -euo pipefail
 PACKAGES=(
   build-essential cmake pkg-config
   libeigen3-dev liburdfdom-dev libtinyxml2-dev libyaml-cpp-dev libcli11-dev
-  libspdlog-dev libfmt-dev nlohmann-json3-dev libassimp-dev libosmesa6-dev
+  libspdlog-dev libfmt-dev nlohmann-json3-dev libassimp-dev libosmesa6-dev libpng-dev
   libgtest-dev liborocos-kdl-dev libkdl-parser-dev
   ffmpeg python3-matplotlib python3-yaml
 )

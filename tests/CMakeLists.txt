@@ -38,6 +38,7 @@ endfunction()
 trajopt_add_test_dir(core)
 trajopt_add_test_dir(io)
 trajopt_add_test_dir(linalg)
+trajopt_add_test_dir(render)
 
 # Independent references used only by tests: KDL's tree solvers.
 if(KDL_FOUND)

@@ -141,7 +141,8 @@ struct RenderSpec {
   bool enabled = false;
   double fps = 30.0;
   int width = 1280, height = 720;
-  std::string camera = "follow";
+  std::string camera = "follow";           // follow, fixed, side or top (docs/rendering.md)
+  std::string overlays = "time";           // comma-separated: forces, com, footprints, time; all; none
 };
 
 struct OutputSpec {
