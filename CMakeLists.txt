@@ -68,6 +68,7 @@ endif()
 add_subdirectory(core)
 add_subdirectory(io)
 add_subdirectory(gpu)
+add_subdirectory(bench)
 add_subdirectory(apps)
 
 if(TRAJOPT_BUILD_TESTS)

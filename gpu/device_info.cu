@@ -29,4 +29,24 @@ std::vector<DeviceInfo> list_devices(std::string* why_none) {
   return out;
 }
 
+bool device_memory(int index, std::size_t* free_bytes, std::size_t* total_bytes) {
+  int previous = 0;
+  if (cudaGetDevice(&previous) != cudaSuccess || cudaSetDevice(index) != cudaSuccess) {
+    cudaGetLastError();
+    return false;
+  }
+  std::size_t f = 0, t = 0;
+  const bool ok = cudaMemGetInfo(&f, &t) == cudaSuccess;
+  if (!ok) cudaGetLastError();
+  cudaSetDevice(previous);
+  if (free_bytes) *free_bytes = f;
+  if (total_bytes) *total_bytes = t;
+  return ok;
+}
+
+int minimum_compute_capability() {
+  // CMAKE_CUDA_ARCHITECTURES starts at 80 (A100); the PTX of the highest runs on later cards.
+  return TRAJOPT_MIN_CUDA_ARCH;
+}
+
 }  // namespace trajopt::gpu

@@ -3,13 +3,19 @@
 // skip with a clear message when ../shared is absent.
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 #include <vector>
 
 namespace trajopt::testing {
 
-inline std::string source_dir() { return TRAJOPT_SOURCE_DIR; }
+// The repository root: $TRAJOPT_SOURCE_DIR when set (test binaries carried to another machine,
+// such as the GPU machine, run against its copy of the tree), else where this build came from.
+inline std::string source_dir() {
+  const char* env = std::getenv("TRAJOPT_SOURCE_DIR");
+  return env != nullptr && *env != '\0' ? std::string(env) : std::string(TRAJOPT_SOURCE_DIR);
+}
 inline std::string shared_robots_dir() { return std::string(TRAJOPT_SHARED_DIR) + "/robots"; }
 inline bool have_shared() {
   return std::filesystem::is_directory(shared_robots_dir() + "/example-robot-data/robots");

@@ -11,6 +11,7 @@
 #include "core/dynamics/dynamics_model.hpp"
 #include "core/dynamics/dynamics_residual.hpp"
 #include "core/kinematics/forward_kinematics.hpp"
+#include "core/optim/term_spec.hpp"
 
 namespace trajopt {
 
@@ -37,6 +38,8 @@ class ResidualTerm {
   // r: rows(); J: rows() x 3n, the blocks d r / d x_i, d x_{i-1}, d x_{i-2} side by side.
   virtual void evaluate(const FrameContext& ctx, Eigen::Ref<Eigen::VectorXd> r, Eigen::Ref<Eigen::MatrixXd> J,
                         bool derivatives) const = 0;
+  // The term as plain data (type, weight, parameters), for backends that evaluate it themselves.
+  [[nodiscard]] virtual TermSpec spec() const = 0;
 };
 
 using TermList = std::vector<std::unique_ptr<ResidualTerm>>;

@@ -16,7 +16,7 @@ using Eigen::Vector3d;
 // Joint torques u_i = FD_i[actuated rows] [N m]; J = the same rows of D_{i,s}.
 class TorqueTerm final : public ResidualTerm {
  public:
-  TorqueTerm(double w, const RobotModel& rb) : sw_(std::sqrt(w)), rows_(rb.num_actuated()) {}
+  TorqueTerm(double w, const RobotModel& rb) : w_(w), sw_(std::sqrt(w)), rows_(rb.num_actuated()) {}
   std::string name() const override { return "torque"; }
   int rows() const override { return rows_; }
   void evaluate(const FrameContext& c, Eigen::Ref<Eigen::VectorXd> r, Eigen::Ref<Eigen::MatrixXd> J,
@@ -27,8 +27,16 @@ class TorqueTerm final : public ResidualTerm {
       for (int s = 0; s < 3; ++s) J.middleCols(s * n, n) = sw_ * c.dyn.jac(c.i, s).bottomRows(rows_);
   }
 
+  TermSpec spec() const override {
+    TermSpec t;
+    t.type = TermType::Torque;
+    t.weight = w_;
+    t.rows = rows_;
+    return t;
+  }
+
  private:
-  double sw_;
+  double w_, sw_;
   int rows_;
 };
 
@@ -36,14 +44,17 @@ class TorqueTerm final : public ResidualTerm {
 // r_j = sp(u_j - e_j) - sp(-u_j - e_j), sp(z) = eps softplus(z / eps), eps = 5% of e_j.
 class TorqueLimitTerm final : public ResidualTerm {
  public:
-  TorqueLimitTerm(double w, const RobotModel& rb) : sw_(std::sqrt(w)), rows_(rb.num_actuated()), nr_(rb.num_root()) {}
+  TorqueLimitTerm(double w, const RobotModel& rb)
+      : w_(w), sw_(std::sqrt(w)), rows_(rb.num_actuated()), nr_(rb.num_root()) {
+    for (int j = 0; j < rows_; ++j) effort_.push_back(rb.limits[static_cast<size_t>(nr_ + j)].effort);
+  }
   std::string name() const override { return "torque_limit"; }
   int rows() const override { return rows_; }
   void evaluate(const FrameContext& c, Eigen::Ref<Eigen::VectorXd> r, Eigen::Ref<Eigen::MatrixXd> J,
                 bool derivatives) const override {
     const int n = c.n();
     for (int j = 0; j < rows_; ++j) {
-      const double e = c.model.robot->limits[static_cast<size_t>(nr_ + j)].effort;
+      const double e = effort_[static_cast<size_t>(j)];
       if (!(e > 0.0)) {
         r(j) = 0.0;
         if (derivatives) J.row(j).setZero();
@@ -58,16 +69,27 @@ class TorqueLimitTerm final : public ResidualTerm {
     }
   }
 
+  TermSpec spec() const override {
+    TermSpec t;
+    t.type = TermType::TorqueLimit;
+    t.weight = w_;
+    t.rows = rows_;
+    t.num_root = nr_;
+    t.effort = effort_;
+    return t;
+  }
+
  private:
-  double sw_;
+  double w_, sw_;
   int rows_, nr_;
+  std::vector<double> effort_;  // [N m or N] per actuated coordinate, <= 0: unlimited
 };
 
 // The root wrench residual of each frame, FD_i[root rows] [N, N m]: the per-frame form of the
 // dynamics constraint, which the Galerkin projection holds only in a weak sense.
 class RootWrenchTerm final : public ResidualTerm {
  public:
-  explicit RootWrenchTerm(double w) : sw_(std::sqrt(w)) {}
+  explicit RootWrenchTerm(double w) : w_(w), sw_(std::sqrt(w)) {}
   std::string name() const override { return "root_wrench"; }
   int rows() const override { return 6; }
   void evaluate(const FrameContext& c, Eigen::Ref<Eigen::VectorXd> r, Eigen::Ref<Eigen::MatrixXd> J,
@@ -78,8 +100,16 @@ class RootWrenchTerm final : public ResidualTerm {
       for (int s = 0; s < 3; ++s) J.middleCols(s * n, n) = sw_ * c.dyn.jac(c.i, s).topRows<6>();
   }
 
+  TermSpec spec() const override {
+    TermSpec t;
+    t.type = TermType::RootWrench;
+    t.weight = w_;
+    t.rows = 6;
+    return t;
+  }
+
  private:
-  double sw_;
+  double w_, sw_;
 };
 
 // Root velocity (p_i - p_{i-1})/dt against a target [m/s] (world frame, or the heading frame
@@ -88,7 +118,7 @@ class RootWrenchTerm final : public ResidualTerm {
 class RootVelocityTerm final : public ResidualTerm {
  public:
   RootVelocityTerm(double w, Vector3d v, bool has_rate, double rate, double yaw0)
-      : sw_(std::sqrt(w)), v_(std::move(v)), has_rate_(has_rate), rate_(rate), yaw0_(yaw0) {}
+      : w_(w), sw_(std::sqrt(w)), v_(std::move(v)), has_rate_(has_rate), rate_(rate), yaw0_(yaw0) {}
   std::string name() const override { return "root_velocity"; }
   int rows() const override { return has_rate_ ? 4 : 3; }
   void evaluate(const FrameContext& c, Eigen::Ref<Eigen::VectorXd> r, Eigen::Ref<Eigen::MatrixXd> J,
@@ -121,8 +151,20 @@ class RootVelocityTerm final : public ResidualTerm {
     }
   }
 
+  TermSpec spec() const override {
+    TermSpec t;
+    t.type = TermType::RootVelocity;
+    t.weight = w_;
+    t.rows = rows();
+    t.velocity = v_;
+    t.has_yaw_rate = has_rate_;
+    t.yaw_rate = rate_;
+    t.initial_yaw = yaw0_;
+    return t;
+  }
+
  private:
-  double sw_;
+  double w_, sw_;
   Vector3d v_;
   bool has_rate_;
   double rate_, yaw0_;
@@ -151,7 +193,7 @@ void subtree_moments(const FrameContext& c, int f, std::vector<Vector3d>& S1, st
 // first moments, d com / d x_j = (a_j x S1_j + m_j v_j) / M.
 class ComVelocityTerm final : public ResidualTerm {
  public:
-  ComVelocityTerm(double w, Vector3d v) : sw_(std::sqrt(w)), v_(std::move(v)) {}
+  ComVelocityTerm(double w, Vector3d v) : w_(w), sw_(std::sqrt(w)), v_(std::move(v)) {}
   std::string name() const override { return "com_velocity"; }
   int rows() const override { return 3; }
   void evaluate(const FrameContext& c, Eigen::Ref<Eigen::VectorXd> r, Eigen::Ref<Eigen::MatrixXd> J,
@@ -173,15 +215,24 @@ class ComVelocityTerm final : public ResidualTerm {
     }
   }
 
+  TermSpec spec() const override {
+    TermSpec t;
+    t.type = TermType::ComVelocity;
+    t.weight = w_;
+    t.rows = 3;
+    t.velocity = v_;
+    return t;
+  }
+
  private:
-  double sw_;
+  double w_, sw_;
   Vector3d v_;
 };
 
 // Root height p_z - h [m].
 class RootHeightTerm final : public ResidualTerm {
  public:
-  RootHeightTerm(double w, double h) : sw_(std::sqrt(w)), h_(h) {}
+  RootHeightTerm(double w, double h) : w_(w), sw_(std::sqrt(w)), h_(h) {}
   std::string name() const override { return "root_height"; }
   int rows() const override { return 1; }
   void evaluate(const FrameContext& c, Eigen::Ref<Eigen::VectorXd> r, Eigen::Ref<Eigen::MatrixXd> J,
@@ -193,14 +244,23 @@ class RootHeightTerm final : public ResidualTerm {
     }
   }
 
+  TermSpec spec() const override {
+    TermSpec t;
+    t.type = TermType::RootHeight;
+    t.weight = w_;
+    t.rows = 1;
+    t.height = h_;
+    return t;
+  }
+
  private:
-  double sw_, h_;
+  double w_, sw_, h_;
 };
 
 // Upright: the horizontal part of the root's z axis, (R e_z)_xy [-]; d(R e)/dw_m = a_m x (R e).
 class UprightTerm final : public ResidualTerm {
  public:
-  explicit UprightTerm(double w) : sw_(std::sqrt(w)) {}
+  explicit UprightTerm(double w) : w_(w), sw_(std::sqrt(w)) {}
   std::string name() const override { return "upright"; }
   int rows() const override { return 2; }
   void evaluate(const FrameContext& c, Eigen::Ref<Eigen::VectorXd> r, Eigen::Ref<Eigen::MatrixXd> J,
@@ -212,8 +272,16 @@ class UprightTerm final : public ResidualTerm {
     for (int m = 0; m < 3; ++m) J.col(3 + m) = sw_ * c.kin.ang(c.i, 3 + m).cross(z).head<2>();
   }
 
+  TermSpec spec() const override {
+    TermSpec t;
+    t.type = TermType::Upright;
+    t.weight = w_;
+    t.rows = 2;
+    return t;
+  }
+
  private:
-  double sw_;
+  double w_, sw_;
 };
 
 // Heading: the root's x axis in the ground plane against (cos psi, sin psi) [-], with
@@ -221,7 +289,7 @@ class UprightTerm final : public ResidualTerm {
 class HeadingTerm final : public ResidualTerm {
  public:
   HeadingTerm(double w, double yaw, bool has_rate, double rate)
-      : sw_(std::sqrt(w)), yaw_(yaw), rate_(has_rate ? rate : 0.0) {}
+      : w_(w), sw_(std::sqrt(w)), yaw_(yaw), rate_(has_rate ? rate : 0.0), has_rate_(has_rate) {}
   std::string name() const override { return "heading"; }
   int rows() const override { return 2; }
   void evaluate(const FrameContext& c, Eigen::Ref<Eigen::VectorXd> r, Eigen::Ref<Eigen::MatrixXd> J,
@@ -234,8 +302,20 @@ class HeadingTerm final : public ResidualTerm {
     for (int m = 0; m < 3; ++m) J.col(3 + m) = sw_ * c.kin.ang(c.i, 3 + m).cross(x).head<2>();
   }
 
+  TermSpec spec() const override {
+    TermSpec t;
+    t.type = TermType::Heading;
+    t.weight = w_;
+    t.rows = 2;
+    t.yaw = yaw_;
+    t.has_yaw_rate = has_rate_;
+    t.yaw_rate = rate_;
+    return t;
+  }
+
  private:
-  double sw_, yaw_, rate_;
+  double w_, sw_, yaw_, rate_;
+  bool has_rate_;
 };
 
 // A frame's origin at given frames against world targets [m]; d P / d x_j = a_j x P + v_j for
@@ -243,7 +323,7 @@ class HeadingTerm final : public ResidualTerm {
 class FrameTargetTerm final : public ResidualTerm {
  public:
   FrameTargetTerm(double w, int frame, std::vector<int> frames, std::vector<Vector3d> targets)
-      : sw_(std::sqrt(w)), frame_(frame), frames_(std::move(frames)), targets_(std::move(targets)) {}
+      : w_(w), sw_(std::sqrt(w)), frame_(frame), frames_(std::move(frames)), targets_(std::move(targets)) {}
   std::string name() const override { return "frame_target"; }
   int rows() const override { return 3; }
   bool active(int i) const override { return index(i) >= 0; }
@@ -264,13 +344,24 @@ class FrameTargetTerm final : public ResidualTerm {
         J.col(j) = sw_ * (c.kin.ang(c.i, j).cross(P) + c.kin.lin(c.i, j));
   }
 
+  TermSpec spec() const override {
+    TermSpec t;
+    t.type = TermType::FrameTarget;
+    t.weight = w_;
+    t.rows = 3;
+    t.frame = frame_;
+    t.frames = frames_;
+    t.targets = targets_;
+    return t;
+  }
+
  private:
   int index(int i) const {
     for (size_t k = 0; k < frames_.size(); ++k)
       if (frames_[k] == i) return static_cast<int>(k);
     return -1;
   }
-  double sw_;
+  double w_, sw_;
   int frame_;
   std::vector<int> frames_;
   std::vector<Vector3d> targets_;
@@ -279,7 +370,7 @@ class FrameTargetTerm final : public ResidualTerm {
 // Joint coordinates against a nominal pose [rad or m].
 class NominalPoseTerm final : public ResidualTerm {
  public:
-  NominalPoseTerm(double w, Eigen::VectorXd q) : sw_(std::sqrt(w)), q_(std::move(q)) {}
+  NominalPoseTerm(double w, Eigen::VectorXd q) : w_(w), sw_(std::sqrt(w)), q_(std::move(q)) {}
   std::string name() const override { return "nominal_pose"; }
   int rows() const override { return static_cast<int>(q_.size()); }
   void evaluate(const FrameContext& c, Eigen::Ref<Eigen::VectorXd> r, Eigen::Ref<Eigen::MatrixXd> J,
@@ -292,15 +383,24 @@ class NominalPoseTerm final : public ResidualTerm {
     }
   }
 
+  TermSpec spec() const override {
+    TermSpec t;
+    t.type = TermType::NominalPose;
+    t.weight = w_;
+    t.rows = rows();
+    t.q_nominal = q_;
+    return t;
+  }
+
  private:
-  double sw_;
+  double w_, sw_;
   Eigen::VectorXd q_;
 };
 
 // Second differences (x_i - 2 x_{i-1} + x_{i-2}) / dt^2 [per s^2] of every coordinate.
 class SmoothnessTerm final : public ResidualTerm {
  public:
-  SmoothnessTerm(double w, const RobotModel& rb) : sw_(std::sqrt(w)), rows_(rb.num_coords()) {}
+  SmoothnessTerm(double w, const RobotModel& rb) : w_(w), sw_(std::sqrt(w)), rows_(rb.num_coords()) {}
   std::string name() const override { return "smoothness"; }
   int rows() const override { return rows_; }
   void evaluate(const FrameContext& c, Eigen::Ref<Eigen::VectorXd> r, Eigen::Ref<Eigen::MatrixXd> J,
@@ -314,8 +414,16 @@ class SmoothnessTerm final : public ResidualTerm {
     }
   }
 
+  TermSpec spec() const override {
+    TermSpec t;
+    t.type = TermType::Smoothness;
+    t.weight = w_;
+    t.rows = rows_;
+    return t;
+  }
+
  private:
-  double sw_;
+  double w_, sw_;
   int rows_;
 };
 

@@ -1,0 +1,50 @@
+#pragma once
+// A plain description of one objective term: its type, weight and every parameter the CPU term
+// holds, so that a backend which cannot call ResidualTerm::evaluate (the CUDA backend) evaluates
+// the same residual. ResidualTerm::spec() returns it; fields a type does not use keep their
+// defaults. Units as in residual_terms.cpp.
+#include <Eigen/Core>
+#include <vector>
+
+namespace trajopt {
+
+enum class TermType {
+  Torque,
+  TorqueLimit,
+  RootWrench,
+  RootVelocity,
+  ComVelocity,
+  RootHeight,
+  Upright,
+  Heading,
+  FrameTarget,
+  NominalPose,
+  Smoothness,
+};
+
+struct TermSpec {
+  TermType type = TermType::Torque;
+  double weight = 0.0;                                  // w; residuals carry sqrt(w)
+  int rows = 0;                                         // rows of r_i
+  // root_velocity, com_velocity: the target velocity [m/s].
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
+  // root_velocity, heading: whether a yaw rate was given, and the rate [rad/s] (heading: 0 when
+  // none was given, as the term holds it).
+  bool has_yaw_rate = false;
+  double yaw_rate = 0.0;
+  double initial_yaw = 0.0;                             // root_velocity: heading frame at t = 0 [rad]
+  double yaw = 0.0;                                     // heading: target yaw at t = 0 [rad]
+  double height = 0.0;                                  // root_height [m]
+  // frame_target: the robot frame (RobotModel::frames index), and the frames i with their world
+  // targets [m] (the first match of i counts).
+  int frame = -1;
+  std::vector<int> frames;
+  std::vector<Eigen::Vector3d> targets;
+  Eigen::VectorXd q_nominal;                            // nominal_pose: actuated coordinates [rad or m]
+  // torque_limit: the root coordinates skipped, and the effort limit of each actuated
+  // coordinate [N m or N] (<= 0: not penalized).
+  int num_root = 0;
+  std::vector<double> effort;
+};
+
+}  // namespace trajopt

@@ -1,0 +1,456 @@
+// Device block cyclic reduction: the level loop of core/linalg/block_cyclic_reduction.cpp with each level's
+// independent block operations batched. Notation as there: level k holds M_k with D_k blocks; its odd blocks
+// d = 2j + 1 are eliminated, its even blocks e = 2i form M_{k+1}.
+//
+// Factorize, per level (8 launches):
+//   prep      W_j = [L_{2j} | L_{2j+1}^T] (B x 2B; zero right half when L_{2j+1} does not exist),
+//             A'_i = A_{2i} (copied into M_{k+1})
+//   getrf     LU with partial pivoting of the odd diagonal blocks, in place in M_k
+//   check     zero pivots / non-finite factors -> one status word (atomicMin: lowest level, then block)
+//   getrs     W_j <- A_{2j+1}^{-1} W_j  =  [F_{2j} | G_{2j+2}],  F_e = A_{e+1}^{-1} L_e, G_e = A_{e-1}^{-1} L_{e-1}^T
+//   gemm x 3  A'_i -= L_{2i-1} G_{2i},  A'_i -= L_{2i}^T F_{2i},  L'_i = -L_{2i+1} F_{2i}
+//   symmetrize A'_i (rounding makes it slightly asymmetric; the CPU does the same)
+// then the last level's single block is factorized. The status word is read once at the end.
+//
+// Solve (right-hand sides r_k of level k in our own buffers, leading dimension D_k B):
+//   forward  y_j = A_{2j+1}^{-1} r_{2j+1};  r'_i = r_{2i} - L_{2i-1} y_{i-1} - L_{2i}^T y_i
+//   last     x = A^{-1} r on the single block
+//   backward x_{2i} = x'_i;  x_{2j+1} = A_{2j+1}^{-1} (r_{2j+1} - L_{2j} x'_j - L_{2j+1}^T x'_{j+1})
+#include <cublas_v2.h>
+#include <cuda_runtime.h>
+
+#include <algorithm>
+#include <climits>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "gpu/linalg/bcr_errors.hpp"
+#include "gpu/linalg/device_bcr.hpp"
+#include "gpu/util/cuda_check.hpp"
+#include "gpu/util/device_buffer.hpp"
+
+namespace trajopt::gpu {
+
+namespace {
+
+using u64 = unsigned long long;
+constexpr u64 kNoFailure = ~0ull;
+constexpr int kThreads = 256;
+constexpr int kTile = 32;  // transpose tile (kTile x kTile doubles, with kTile x 8 threads)
+
+// Status key: lowest level first, then lowest block; the last bit says "non-finite" (else: zero pivot).
+__device__ __host__ inline u64 failure_key(int level, long block, bool non_finite) {
+  return (static_cast<u64>(level) << 48) | (static_cast<u64>(block) << 1) | (non_finite ? 1ull : 0ull);
+}
+
+// One thread block per task. Tasks 0..n_odd-1 build W_j; tasks n_odd.. copy the even diagonal blocks into
+// the next level. Blocks are B x B column-major; `dk` is D_k, `dn` is D_{k+1}.
+__global__ void prep_level_kernel(const double* __restrict__ Mk, double* __restrict__ Mn, double* __restrict__ W,
+                                  int dk, int B, int n_odd) {
+  const std::size_t BB = static_cast<std::size_t>(B) * B;
+  const int task = blockIdx.x;
+  const int tid = threadIdx.y * blockDim.x + threadIdx.x;
+  const int nthreads = blockDim.x * blockDim.y;
+  if (task >= n_odd) {  // A'_i = A_{2i}
+    const int i = task - n_odd;
+    const double* src = Mk + static_cast<std::size_t>(2 * i) * BB;
+    double* dst = Mn + static_cast<std::size_t>(i) * BB;
+    for (std::size_t t = tid; t < BB; t += nthreads) dst[t] = src[t];
+    return;
+  }
+  const int j = task;
+  const int d = 2 * j + 1;
+  double* w = W + static_cast<std::size_t>(j) * 2 * BB;
+  const double* lo = Mk + static_cast<std::size_t>(dk + d - 1) * BB;  // L_{d-1}
+  for (std::size_t t = tid; t < BB; t += nthreads) w[t] = lo[t];
+  double* wt = w + BB;
+  if (d + 1 >= dk) {  // no block below: that half of the right-hand side is zero
+    for (std::size_t t = tid; t < BB; t += nthreads) wt[t] = 0.0;
+    return;
+  }
+  const double* up = Mk + static_cast<std::size_t>(dk + d) * BB;  // L_d, stored; we need L_d^T
+  __shared__ double tile[kTile][kTile + 1];
+  for (int bi = 0; bi < B; bi += kTile) {      // destination rows
+    for (int bj = 0; bj < B; bj += kTile) {    // destination columns
+      // wt(r, c) = up(c, r): read a tile of `up` along its columns (coalesced), write it transposed.
+      for (int y = threadIdx.y; y < kTile; y += blockDim.y) {
+        const int src_row = bj + threadIdx.x, src_col = bi + y;
+        if (src_row < B && src_col < B) tile[y][threadIdx.x] = up[static_cast<std::size_t>(src_col) * B + src_row];
+      }
+      __syncthreads();
+      for (int y = threadIdx.y; y < kTile; y += blockDim.y) {
+        const int dst_row = bi + threadIdx.x, dst_col = bj + y;
+        if (dst_row < B && dst_col < B) wt[static_cast<std::size_t>(dst_col) * B + dst_row] = tile[threadIdx.x][y];
+      }
+      __syncthreads();
+    }
+  }
+}
+
+// One thread block per factorized block: flags an exactly zero U pivot or any non-finite factor entry.
+// Block j of the batch is block first + stride * j of level `level`.
+__global__ void check_factors_kernel(const double* const* __restrict__ factors, int B, int level, int first,
+                                     int stride, u64* __restrict__ status) {
+  const double* f = factors[blockIdx.x];
+  const std::size_t BB = static_cast<std::size_t>(B) * B;
+  int non_finite = 0;
+  int zero_pivot = 0;
+  for (std::size_t t = threadIdx.x; t < BB; t += blockDim.x) {
+    const double v = f[t];
+    if (!isfinite(v)) non_finite = 1;
+    if (t % (B + 1) == 0 && v == 0.0) zero_pivot = 1;  // diagonal entries: t = c * B + c
+  }
+  non_finite = __syncthreads_or(non_finite);
+  zero_pivot = __syncthreads_or(zero_pivot);
+  if (threadIdx.x == 0 && (non_finite || zero_pivot)) {
+    const long block = first + static_cast<long>(stride) * blockIdx.x;
+    atomicMin(status, failure_key(level, block, zero_pivot == 0));
+  }
+}
+
+// a <- (a + a^T) / 2 for each of the blocks of Mn (one thread block per block; each pair (r > c) by one thread).
+__global__ void symmetrize_kernel(double* __restrict__ Mn, int B) {
+  double* a = Mn + static_cast<std::size_t>(blockIdx.x) * B * B;
+  const std::size_t BB = static_cast<std::size_t>(B) * B;
+  for (std::size_t t = threadIdx.x; t < BB; t += blockDim.x) {
+    const std::size_t c = t / B, r = t % B;
+    if (r > c) {
+      const double v = 0.5 * (a[c * B + r] + a[r * B + c]);
+      a[c * B + r] = v;
+      a[r * B + c] = v;
+    }
+  }
+}
+
+// Forward split of a level's right-hand side r (ld ldr): y_j = r_{2j+1} (ld ldy), rn_i = r_{2i} (ld ldn).
+__global__ void split_rhs_kernel(const double* __restrict__ r, double* __restrict__ y, double* __restrict__ rn,
+                                 int B, int m, int n_odd, long ldr, long ldy, long ldn) {
+  const int task = blockIdx.x;
+  const bool odd = task < n_odd;
+  const int idx = odd ? task : task - n_odd;
+  const long src_row = static_cast<long>(odd ? 2 * idx + 1 : 2 * idx) * B;
+  double* dst = odd ? y : rn;
+  const long ldd = odd ? ldy : ldn;
+  const long dst_row = static_cast<long>(idx) * B;
+  const long total = static_cast<long>(B) * m;
+  for (long t = threadIdx.x; t < total; t += blockDim.x) {
+    const long c = t / B, row = t % B;
+    dst[c * ldd + dst_row + row] = r[c * ldr + src_row + row];
+  }
+}
+
+// Backward merge: x_{2i} = x'_i (r ld ldr, xn ld ldn), for the n_even even blocks.
+__global__ void merge_even_kernel(double* __restrict__ r, const double* __restrict__ xn, int B, int m, long ldr,
+                                  long ldn) {
+  const long i = blockIdx.x;
+  const long total = static_cast<long>(B) * m;
+  for (long t = threadIdx.x; t < total; t += blockDim.x) {
+    const long c = t / B, row = t % B;
+    r[c * ldr + 2 * i * B + row] = xn[c * ldn + i * B + row];
+  }
+}
+
+int to_int(std::size_t v, const char* what) {
+  if (v > static_cast<std::size_t>(INT_MAX)) throw std::invalid_argument(std::string("DeviceBcr: ") + what + " too large");
+  return static_cast<int>(v);
+}
+
+}  // namespace
+
+struct DeviceBcr::Impl {
+  cublasHandle_t handle = nullptr;
+  bool factorized = false;
+  long D = 0, B = 0;
+
+  // Shape (host): blocks per level, offsets into the device buffers.
+  std::vector<long> dk;             // D_k
+  std::vector<std::size_t> mat_off; // start of M_k in `mats` (doubles)
+  std::vector<std::size_t> piv_off; // start of level k's pivots in `piv`
+  std::vector<std::size_t> fac_off; // start of level k's factor pointers in `ptrs`
+  std::size_t w_ptr_off = 0;        // start of the W_j pointers in `ptrs`
+  long n_odd0 = 0;                  // odd blocks of level 0 (the largest batch), at least 1
+
+  DeviceBuffer<double> mats;        // M_0 .. M_last, each (2 D_k - 1) B^2; odd diagonal blocks hold their LU
+  DeviceBuffer<double> W;           // n_odd0 x (B x 2B) right-hand sides / solutions of the reduction
+  DeviceBuffer<int> piv;            // pivots of every factorized block
+  DeviceBuffer<int> info;           // getrf's info array (unused: check_factors_kernel decides)
+  DeviceBuffer<u64> status;         // failure_key of the first bad pivot, or kNoFailure
+  DeviceBuffer<double*> ptrs;       // factor pointers per level, then W pointers
+
+  // Right-hand-side workspaces, sized for m_cap columns: r_k (D_k B x m, ld D_k B) and y (n_odd0 B x m).
+  long m_cap = 0;
+  std::vector<std::size_t> rhs_off;
+  DeviceBuffer<double> rhs;
+  DeviceBuffer<double> y;
+  DeviceBuffer<double*> sptrs;      // y_j pointers, then per level the odd (or last: single) block pointers of r_k
+  std::vector<std::size_t> rptr_off;
+
+  ~Impl() {
+    if (handle) cublasDestroy(handle);
+  }
+
+  [[nodiscard]] int last() const { return static_cast<int>(dk.size()) - 1; }
+  [[nodiscard]] long n_factors(int k) const { return k == last() ? 1 : dk[k] / 2; }
+  [[nodiscard]] std::size_t bb() const { return static_cast<std::size_t>(B) * B; }
+  [[nodiscard]] double* mat(int k) { return mats.data() + mat_off[k]; }
+  [[nodiscard]] double* rhs_of(int k) { return rhs.data() + rhs_off[k]; }
+  [[nodiscard]] long ld_rhs(int k) const { return dk[k] * B; }
+  [[nodiscard]] long ld_y() const { return n_odd0 * B; }
+
+  void ensure_handle() {
+    if (!handle) TRAJOPT_CUBLAS_CHECK(cublasCreate(&handle));
+  }
+
+  // Allocates the levels for (D, B); nothing when the shape is unchanged.
+  void shape(long num_blocks, long block_size) {
+    if (num_blocks == D && block_size == B && !dk.empty()) return;
+    D = num_blocks;
+    B = block_size;
+    dk.assign(1, D);
+    while (dk.back() > 1) dk.push_back((dk.back() + 1) / 2);
+    const int L = last();
+    n_odd0 = std::max<long>(1, D / 2);
+    mat_off.resize(dk.size());
+    piv_off.resize(dk.size());
+    fac_off.resize(dk.size());
+    std::size_t m_total = 0, p_total = 0, f_total = 0;
+    for (int k = 0; k <= L; ++k) {
+      mat_off[k] = m_total;
+      piv_off[k] = p_total;
+      fac_off[k] = f_total;
+      m_total += static_cast<std::size_t>(2 * dk[k] - 1) * bb();
+      p_total += static_cast<std::size_t>(n_factors(k) * B);
+      f_total += static_cast<std::size_t>(n_factors(k));
+    }
+    w_ptr_off = f_total;
+    mats.resize(m_total);
+    W.resize(static_cast<std::size_t>(n_odd0) * 2 * bb());
+    piv.resize(p_total);
+    info.resize(static_cast<std::size_t>(n_odd0));
+    status.resize(1);
+
+    std::vector<double*> host(f_total + static_cast<std::size_t>(n_odd0));
+    for (int k = 0; k <= L; ++k) {
+      for (long j = 0; j < n_factors(k); ++j) {
+        const long block = k == L ? 0 : 2 * j + 1;
+        host[fac_off[k] + j] = mat(k) + static_cast<std::size_t>(block) * bb();
+      }
+    }
+    for (long j = 0; j < n_odd0; ++j) host[w_ptr_off + j] = W.data() + static_cast<std::size_t>(j) * 2 * bb();
+    ptrs.upload(host.data(), host.size());
+    m_cap = 0;  // right-hand-side workspaces follow the shape
+  }
+
+  // Sizes the right-hand-side workspaces for m columns (grows only).
+  void reserve_rhs(long m) {
+    if (m <= m_cap) return;
+    const int L = last();
+    rhs_off.resize(dk.size());
+    std::size_t total = 0;
+    for (int k = 0; k <= L; ++k) {
+      rhs_off[k] = total;
+      total += static_cast<std::size_t>(dk[k] * B * m);
+    }
+    rhs.resize(total);
+    y.resize(static_cast<std::size_t>(n_odd0 * B * m));
+    std::vector<double*> host(static_cast<std::size_t>(n_odd0));
+    for (long j = 0; j < n_odd0; ++j) host[j] = y.data() + j * B;
+    rptr_off.resize(dk.size());
+    for (int k = 0; k <= L; ++k) {
+      rptr_off[k] = host.size();
+      for (long j = 0; j < n_factors(k); ++j) {
+        const long block = k == L ? 0 : 2 * j + 1;
+        host.push_back(rhs_of(k) + block * B);
+      }
+    }
+    sptrs.upload(host.data(), host.size());
+    m_cap = m;
+  }
+};
+
+DeviceBcr::DeviceBcr() : impl_(std::make_unique<Impl>()) {}
+DeviceBcr::~DeviceBcr() = default;
+DeviceBcr::DeviceBcr(DeviceBcr&&) noexcept = default;
+DeviceBcr& DeviceBcr::operator=(DeviceBcr&&) noexcept = default;
+
+bool DeviceBcr::factorized() const { return impl_ && impl_->factorized; }
+long DeviceBcr::num_blocks() const { return impl_ ? impl_->D : 0; }
+long DeviceBcr::block_size() const { return impl_ ? impl_->B : 0; }
+int DeviceBcr::num_levels() const { return impl_ && !impl_->dk.empty() ? impl_->last() : 0; }
+
+std::size_t DeviceBcr::device_bytes() const {
+  if (!impl_) return 0;
+  const Impl& s = *impl_;
+  return s.mats.bytes() + s.W.bytes() + s.piv.bytes() + s.info.bytes() + s.status.bytes() + s.ptrs.bytes() +
+         s.rhs.bytes() + s.y.bytes() + s.sptrs.bytes();
+}
+
+void DeviceBcr::factorize(const double* A, long D, long B, void* stream_ptr) {
+  if (!impl_) impl_ = std::make_unique<Impl>();
+  Impl& s = *impl_;
+  s.factorized = false;
+  if (D < 1 || B < 1) {
+    throw std::invalid_argument("DeviceBcr::factorize: need D >= 1 blocks of size B >= 1, got D = " +
+                                std::to_string(D) + ", B = " + std::to_string(B));
+  }
+  if (A == nullptr) throw std::invalid_argument("DeviceBcr::factorize: A is a null device pointer");
+  // cuBLAS takes int sizes: the rows of a right-hand side (D B) are its leading dimension.
+  to_int(static_cast<std::size_t>(D) * static_cast<std::size_t>(B), "D * B");
+  const auto stream = static_cast<cudaStream_t>(stream_ptr);
+  s.ensure_handle();
+  TRAJOPT_CUBLAS_CHECK(cublasSetStream(s.handle, stream));
+  s.shape(D, B);
+
+  const int Bi = static_cast<int>(B);
+  const std::size_t BB = s.bb();
+  const auto sBB = static_cast<long long>(BB);
+  const int L = s.last();
+  TRAJOPT_CUDA_CHECK(cudaMemcpyAsync(s.mat(0), A, static_cast<std::size_t>(2 * D - 1) * BB * sizeof(double),
+                                     cudaMemcpyDeviceToDevice, stream));
+  TRAJOPT_CUDA_CHECK(cudaMemsetAsync(s.status.data(), 0xFF, sizeof(u64), stream));
+  double* const* W_ptrs = s.ptrs.data() + s.w_ptr_off;
+  const double one = 1.0, minus_one = -1.0, zero = 0.0;
+
+  for (int k = 0; k < L; ++k) {
+    const int dk = static_cast<int>(s.dk[k]);
+    const int dn = static_cast<int>(s.dk[k + 1]);
+    const int n_odd = dk / 2;
+    const int n_even = (dk + 1) / 2;
+    const double* Mk = s.mat(k);
+    double* Mn = s.mat(k + 1);
+    double* const* fac = s.ptrs.data() + s.fac_off[k];
+    int* piv = s.piv.data() + s.piv_off[k];
+
+    prep_level_kernel<<<n_odd + n_even, dim3(kTile, 8), 0, stream>>>(Mk, Mn, s.W.data(), dk, Bi, n_odd);
+    TRAJOPT_CUDA_CHECK_LAUNCH();
+    TRAJOPT_CUBLAS_CHECK(cublasDgetrfBatched(s.handle, Bi, fac, Bi, piv, s.info.data(), n_odd));
+    check_factors_kernel<<<n_odd, kThreads, 0, stream>>>(fac, Bi, k, 1, 2, s.status.data());
+    TRAJOPT_CUDA_CHECK_LAUNCH();
+    int host_info = 0;
+    TRAJOPT_CUBLAS_CHECK(cublasDgetrsBatched(s.handle, CUBLAS_OP_N, Bi, 2 * Bi, fac, Bi, piv, W_ptrs, Bi,
+                                             &host_info, n_odd));
+    if (host_info != 0) throw std::runtime_error("DeviceBcr: cublasDgetrsBatched rejected argument " +
+                                                 std::to_string(-host_info));
+    const double* Wd = s.W.data();
+    // A'_i -= L_{2i-1} G_{2i},  i = 1 .. n_even-1   (G_{2i} = right half of W_{i-1})
+    if (n_even > 1) {
+      TRAJOPT_CUBLAS_CHECK(cublasDgemmStridedBatched(
+          s.handle, CUBLAS_OP_N, CUBLAS_OP_N, Bi, Bi, Bi, &minus_one, Mk + (dk + 1) * BB, Bi, 2 * sBB, Wd + BB, Bi,
+          2 * sBB, &one, Mn + BB, Bi, sBB, n_even - 1));
+    }
+    // A'_i -= L_{2i}^T F_{2i},  i = 0 .. n_odd-1   (F_{2i} = left half of W_i)
+    TRAJOPT_CUBLAS_CHECK(cublasDgemmStridedBatched(s.handle, CUBLAS_OP_T, CUBLAS_OP_N, Bi, Bi, Bi, &minus_one,
+                                                   Mk + dk * BB, Bi, 2 * sBB, Wd, Bi, 2 * sBB, &one, Mn, Bi, sBB,
+                                                   n_odd));
+    // L'_i = -L_{2i+1} F_{2i},  i = 0 .. D_{k+1}-2
+    if (dn > 1) {
+      TRAJOPT_CUBLAS_CHECK(cublasDgemmStridedBatched(
+          s.handle, CUBLAS_OP_N, CUBLAS_OP_N, Bi, Bi, Bi, &minus_one, Mk + (dk + 1) * BB, Bi, 2 * sBB, Wd, Bi,
+          2 * sBB, &zero, Mn + dn * BB, Bi, sBB, dn - 1));
+    }
+    symmetrize_kernel<<<n_even, kThreads, 0, stream>>>(Mn, Bi);
+    TRAJOPT_CUDA_CHECK_LAUNCH();
+  }
+  // The single block of the last level.
+  double* const* fac_last = s.ptrs.data() + s.fac_off[L];
+  TRAJOPT_CUBLAS_CHECK(cublasDgetrfBatched(s.handle, Bi, fac_last, Bi, s.piv.data() + s.piv_off[L], s.info.data(), 1));
+  check_factors_kernel<<<1, kThreads, 0, stream>>>(fac_last, Bi, L, 0, 1, s.status.data());
+  TRAJOPT_CUDA_CHECK_LAUNCH();
+
+  u64 status = 0;
+  TRAJOPT_CUDA_CHECK(cudaMemcpyAsync(&status, s.status.data(), sizeof(u64), cudaMemcpyDeviceToHost, stream));
+  TRAJOPT_CUDA_CHECK(cudaStreamSynchronize(stream));
+  if (status != kNoFailure) {
+    const int level = static_cast<int>(status >> 48);
+    const long block = static_cast<long>((status >> 1) & ((1ull << 47) - 1));
+    detail::throw_singular_block(level, block, B, (status & 1ull) != 0);
+  }
+  s.factorized = true;
+}
+
+void DeviceBcr::solve_in_place(double* b, long m, void* stream_ptr) {
+  if (!factorized()) throw std::logic_error("DeviceBcr::solve_in_place: factorize first");
+  if (m < 0) throw std::invalid_argument("DeviceBcr::solve_in_place: m must be >= 0, got " + std::to_string(m));
+  if (m == 0) return;
+  if (b == nullptr) throw std::invalid_argument("DeviceBcr::solve_in_place: b is a null device pointer");
+  Impl& s = *impl_;
+  to_int(static_cast<std::size_t>(m), "m");
+  const auto stream = static_cast<cudaStream_t>(stream_ptr);
+  TRAJOPT_CUBLAS_CHECK(cublasSetStream(s.handle, stream));
+  s.reserve_rhs(m);
+
+  const int Bi = static_cast<int>(s.B);
+  const int mi = static_cast<int>(m);
+  const std::size_t BB = s.bb();
+  const auto sBB = static_cast<long long>(BB);
+  const auto sB = static_cast<long long>(s.B);
+  const int L = s.last();
+  const double one = 1.0, minus_one = -1.0;
+  const std::size_t n = static_cast<std::size_t>(s.D * s.B);
+  // Our own copy of b: every pointer array then stays fixed between calls (ld D B either way).
+  TRAJOPT_CUDA_CHECK(cudaMemcpyAsync(s.rhs_of(0), b, n * m * sizeof(double), cudaMemcpyDeviceToDevice, stream));
+  const int ldy = static_cast<int>(s.ld_y());
+  double* y = s.y.data();
+  double* const* y_ptrs = s.sptrs.data();
+  int host_info = 0;
+  const auto check_info = [&] {
+    if (host_info != 0) throw std::runtime_error("DeviceBcr: cublasDgetrsBatched rejected argument " +
+                                                 std::to_string(-host_info));
+  };
+
+  for (int k = 0; k < L; ++k) {
+    const int dk = static_cast<int>(s.dk[k]);
+    const int n_odd = dk / 2, n_even = (dk + 1) / 2;
+    const double* Mk = s.mat(k);
+    double* r = s.rhs_of(k);
+    double* rn = s.rhs_of(k + 1);
+    const int ldr = static_cast<int>(s.ld_rhs(k)), ldn = static_cast<int>(s.ld_rhs(k + 1));
+    split_rhs_kernel<<<n_odd + n_even, kThreads, 0, stream>>>(r, y, rn, Bi, mi, n_odd, ldr, ldy, ldn);
+    TRAJOPT_CUDA_CHECK_LAUNCH();
+    TRAJOPT_CUBLAS_CHECK(cublasDgetrsBatched(s.handle, CUBLAS_OP_N, Bi, mi, s.ptrs.data() + s.fac_off[k], Bi,
+                                             s.piv.data() + s.piv_off[k], y_ptrs, ldy, &host_info, n_odd));
+    check_info();
+    // r'_i -= L_{2i-1} y_{i-1},  i = 1 .. n_even-1
+    if (n_even > 1) {
+      TRAJOPT_CUBLAS_CHECK(cublasDgemmStridedBatched(s.handle, CUBLAS_OP_N, CUBLAS_OP_N, Bi, mi, Bi, &minus_one,
+                                                     Mk + (dk + 1) * BB, Bi, 2 * sBB, y, ldy, sB, &one, rn + s.B,
+                                                     ldn, sB, n_even - 1));
+    }
+    // r'_i -= L_{2i}^T y_i,  i = 0 .. n_odd-1
+    TRAJOPT_CUBLAS_CHECK(cublasDgemmStridedBatched(s.handle, CUBLAS_OP_T, CUBLAS_OP_N, Bi, mi, Bi, &minus_one,
+                                                   Mk + dk * BB, Bi, 2 * sBB, y, ldy, sB, &one, rn, ldn, sB, n_odd));
+  }
+  TRAJOPT_CUBLAS_CHECK(cublasDgetrsBatched(s.handle, CUBLAS_OP_N, Bi, mi, s.ptrs.data() + s.fac_off[L], Bi,
+                                           s.piv.data() + s.piv_off[L], s.sptrs.data() + s.rptr_off[L], Bi,
+                                           &host_info, 1));
+  check_info();
+  for (int k = L; k-- > 0;) {
+    const int dk = static_cast<int>(s.dk[k]);
+    const int n_odd = dk / 2, n_even = (dk + 1) / 2;
+    const double* Mk = s.mat(k);
+    double* r = s.rhs_of(k);
+    const double* xn = s.rhs_of(k + 1);
+    const int ldr = static_cast<int>(s.ld_rhs(k)), ldn = static_cast<int>(s.ld_rhs(k + 1));
+    // r_{2j+1} -= L_{2j} x'_j,  j = 0 .. n_odd-1
+    TRAJOPT_CUBLAS_CHECK(cublasDgemmStridedBatched(s.handle, CUBLAS_OP_N, CUBLAS_OP_N, Bi, mi, Bi, &minus_one,
+                                                   Mk + dk * BB, Bi, 2 * sBB, xn, ldn, sB, &one, r + s.B, ldr,
+                                                   2 * sB, n_odd));
+    // r_{2j+1} -= L_{2j+1}^T x'_{j+1},  j = 0 .. n_even-2
+    if (n_even > 1) {
+      TRAJOPT_CUBLAS_CHECK(cublasDgemmStridedBatched(s.handle, CUBLAS_OP_T, CUBLAS_OP_N, Bi, mi, Bi, &minus_one,
+                                                     Mk + (dk + 1) * BB, Bi, 2 * sBB, xn + s.B, ldn, sB, &one,
+                                                     r + s.B, ldr, 2 * sB, n_even - 1));
+    }
+    TRAJOPT_CUBLAS_CHECK(cublasDgetrsBatched(s.handle, CUBLAS_OP_N, Bi, mi, s.ptrs.data() + s.fac_off[k], Bi,
+                                             s.piv.data() + s.piv_off[k], s.sptrs.data() + s.rptr_off[k], ldr,
+                                             &host_info, n_odd));
+    check_info();
+    merge_even_kernel<<<n_even, kThreads, 0, stream>>>(r, xn, Bi, mi, ldr, ldn);
+    TRAJOPT_CUDA_CHECK_LAUNCH();
+  }
+  TRAJOPT_CUDA_CHECK(cudaMemcpyAsync(b, s.rhs_of(0), n * m * sizeof(double), cudaMemcpyDeviceToDevice, stream));
+}
+
+}  // namespace trajopt::gpu

@@ -1,0 +1,47 @@
+#pragma once
+// Block cyclic reduction on the device (method.md section 6, supplement Figure 2): the CUDA port of
+// core/linalg/block_cyclic_reduction.hpp, same reduction formulas, same SBT compact layout
+// (core/linalg/sbt_matrix.hpp), same partial pivoting inside each block, so the two agree to rounding.
+// Every level's independent block operations run as a few batched launches (cuBLAS getrf/getrs batched,
+// strided-batched gemm, small kernels of our own); nothing synchronizes with the host except the one
+// singular-pivot check at the end of factorize.
+// Plain C++ header (pimpl), so the apps compiled by g++ may include it.
+#include <cstddef>
+#include <memory>
+
+namespace trajopt::gpu {
+
+class DeviceBcr {
+ public:
+  DeviceBcr();  // touches no device: the cuBLAS handle and workspaces come with the first factorize
+  ~DeviceBcr();
+  DeviceBcr(DeviceBcr&&) noexcept;
+  DeviceBcr& operator=(DeviceBcr&&) noexcept;
+  DeviceBcr(const DeviceBcr&) = delete;
+  DeviceBcr& operator=(const DeviceBcr&) = delete;
+
+  // A: device pointer to an SBT compact buffer of D >= 1 diagonal blocks of size B >= 1 ((2D - 1) B^2 doubles,
+  // diagonal blocks first, then sub-diagonal blocks, each column-major). A is copied: it may change afterwards.
+  // The diagonal blocks must be symmetric (not checked: the CPU BlockCyclicReduction checks it).
+  // Throws trajopt::SingularBlockError (with the level and block) when a block to be factorized has an exactly
+  // zero pivot or non-finite entries (the CPU's test with min_rcond = 0), std::invalid_argument for bad sizes.
+  // Reuses every workspace when D and B are unchanged. stream: a cudaStream_t (nullptr = the default stream);
+  // factorize returns after synchronizing it (one 8-byte copy of the pivot check).
+  void factorize(const double* A, long D, long B, void* stream = nullptr);
+
+  // b: device pointer, D*B x m column-major (leading dimension D*B); overwritten with A^{-1} b. Asynchronous on
+  // `stream`. Throws std::logic_error before a successful factorize, std::invalid_argument for m < 0 or null b.
+  void solve_in_place(double* b, long m = 1, void* stream = nullptr);
+
+  [[nodiscard]] bool factorized() const;
+  [[nodiscard]] long num_blocks() const;  // D of the last factorize
+  [[nodiscard]] long block_size() const;  // B
+  [[nodiscard]] int num_levels() const;   // reductions, ceil(log2 D)
+  [[nodiscard]] std::size_t device_bytes() const;  // device workspace held (levels, pivots, right-hand sides)
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace trajopt::gpu

@@ -1,0 +1,215 @@
+#include "gpu/optim/device_evaluation.hpp"
+
+#include <cuda_runtime.h>
+
+#include <cub/block/block_reduce.cuh>
+#include <stdexcept>
+
+#include "gpu/optim/device_spline.hpp"
+#include "gpu/optim/device_term_table.hpp"
+#include "gpu/util/cuda_check.hpp"
+#include "gpu/util/device_buffer.hpp"
+
+namespace trajopt::gpu {
+
+namespace {
+
+constexpr int kSummaryThreads = 256;
+
+// Galerkin constraints C_j = sum_{i >= 2} S_ij FD_i[root rows]: one thread per entry (a, j),
+// summing over the frames lo[j] <= i < hi[j] whose spline row touches j, in increasing i and
+// without fma, as the CPU accumulates.
+__global__ void galerkin_kernel(const double* __restrict__ FD, const int* __restrict__ first,
+                                const double* __restrict__ w, const int* __restrict__ lo, const int* __restrict__ hi,
+                                int n, int nc, int Z, double* __restrict__ Cg) {
+  const int e = blockIdx.x * blockDim.x + threadIdx.x;
+  if (e >= nc * Z) return;
+  const int j = e / nc, a = e % nc;
+  double acc = 0.0;
+  for (int i = lo[j]; i < hi[j]; ++i)
+    acc = __dadd_rn(acc, __dmul_rn(w[4 * i + (j - first[i])], FD[static_cast<size_t>(i) * n + a]));
+  Cg[e] = acc;
+}
+
+struct MaxOp {
+  __device__ double operator()(double x, double y) const { return fmax(x, y); }
+};
+
+// One block: per-term sums over frames, the norms of Cg, then f; out = [f, c_inf, c_l1, term values].
+__global__ void __launch_bounds__(kSummaryThreads) summary_kernel(const double* __restrict__ tv, int F, int T,
+                                                                 const double* __restrict__ Cg, int ncg,
+                                                                 double* __restrict__ out) {
+  using Reduce = cub::BlockReduce<double, kSummaryThreads>;
+  __shared__ typename Reduce::TempStorage tmp;
+  for (int t = 0; t < T; ++t) {
+    double acc = 0.0;
+    for (int i = threadIdx.x; i < F; i += kSummaryThreads) acc += tv[static_cast<size_t>(i) * T + t];
+    const double sum = Reduce(tmp).Sum(acc);
+    if (threadIdx.x == 0) out[3 + t] = sum;
+    __syncthreads();  // tmp is reused
+  }
+  double mx = 0.0, l1 = 0.0;
+  for (int e = threadIdx.x; e < ncg; e += kSummaryThreads) {
+    const double x = fabs(Cg[e]);
+    mx = fmax(mx, x);
+    l1 += x;
+  }
+  const double c_inf = Reduce(tmp).Reduce(mx, MaxOp{});
+  __syncthreads();
+  const double c_l1 = Reduce(tmp).Sum(l1);
+  if (threadIdx.x == 0) {
+    double f = 0.0;
+    for (int t = 0; t < T; ++t) f += out[3 + t];
+    out[0] = f;
+    out[1] = c_inf;
+    out[2] = c_l1;
+  }
+}
+
+}  // namespace
+
+struct DeviceEvaluation::Impl {
+  int n = 0, F = 0, Z = 0, nc = 0, m = 0, T = 0;
+  DeviceSpline spline;
+  TermTable table;
+  DeviceBuffer<DeviceTerm> terms;
+  DeviceBuffer<int> row_term, tasks, aux_i, coord_link, parent, galerkin_lo, galerkin_hi;
+  DeviceBuffer<double> aux_d, mass, first_moment;
+  DeviceBuffer<double> X, r, Jr, tv, Cg, scalars;
+  double* host_scalars = nullptr;  // pinned, 3 + T
+  bool have_X = false;
+  double f = 0.0, c_inf = 0.0, c_l1 = 0.0;
+  std::vector<double> term_values;
+
+  explicit Impl(const TrajectoryProblem& p) : spline(p.spline), table(build_term_table(p)) {
+    n = p.n();
+    F = p.num_frames();
+    Z = p.num_control_points();
+    nc = p.nc();
+    m = table.m;
+    T = static_cast<int>(table.terms.size());
+    const auto upload = [](auto& buf, const auto& v) {
+      buf.resize(std::max<size_t>(v.size(), 1));  // a valid pointer even when empty
+      buf.upload(v.data(), v.size());
+    };
+    upload(terms, table.terms);
+    upload(row_term, table.row_term);
+    upload(tasks, table.tasks);
+    upload(aux_i, table.aux_i);
+    upload(aux_d, table.aux_d);
+    upload(coord_link, table.coord_link);
+    upload(parent, table.parent);
+    upload(mass, table.mass);
+    upload(first_moment, table.first_moment);
+    // Frames whose spline row touches control point j: first(i) <= j <= first(i) + 3, i >= 2
+    // (first is non-decreasing in i, so they are consecutive).
+    std::vector<int> lo(static_cast<size_t>(Z), F), hi(static_cast<size_t>(Z), F);
+    for (int j = 0; j < Z; ++j) {
+      int a = F, b = F;
+      for (int i = 2; i < F; ++i) {
+        const int q = j - p.spline.first(i);
+        if (q >= 0 && q < 4) {
+          if (a == F) a = i;
+          b = i + 1;
+        }
+      }
+      lo[static_cast<size_t>(j)] = a;
+      hi[static_cast<size_t>(j)] = a == F ? F : b;
+    }
+    upload(galerkin_lo, lo);
+    upload(galerkin_hi, hi);
+    X.resize(static_cast<size_t>(n) * F);
+    r.resize(std::max<size_t>(static_cast<size_t>(m) * F, 1));
+    Jr.resize(std::max<size_t>(static_cast<size_t>(F) * m * 3 * n, 1));
+    tv.resize(std::max<size_t>(static_cast<size_t>(F) * T, 1));
+    Cg.resize(std::max<size_t>(static_cast<size_t>(nc) * Z, 1));
+    scalars.resize(3 + static_cast<size_t>(T));
+    TRAJOPT_CUDA_CHECK(cudaMallocHost(&host_scalars, (3 + static_cast<size_t>(T)) * sizeof(double)));
+    term_values.assign(static_cast<size_t>(T), 0.0);
+  }
+  ~Impl() {
+    if (host_scalars) cudaFreeHost(host_scalars);  // errors ignored: destructors must not throw
+  }
+  Impl(const Impl&) = delete;
+  Impl& operator=(const Impl&) = delete;
+
+  void evaluate(const DeviceKinematicsView& kin, const DeviceDynamicsView& dyn, bool derivatives, cudaStream_t s) {
+    if (!have_X) throw std::logic_error("DeviceEvaluation::evaluate: call spline(C) first");
+    FrameKernelArgs a;
+    FrameData& c = a.frame;
+    c.n = n;
+    c.K = table.K;
+    c.nr = table.nr;
+    c.dt = table.dt;
+    c.X = X.data();
+    c.R = kin.R;
+    c.t = kin.t;
+    c.a = kin.a;
+    c.v = kin.v;
+    c.FD = dyn.FD;
+    c.D = dyn.D;
+    c.coord_link = coord_link.data();
+    c.parent = parent.data();
+    c.mass = mass.data();
+    c.first_moment = first_moment.data();
+    c.aux_i = aux_i.data();
+    c.aux_d = aux_d.data();
+    a.terms = terms.data();
+    a.num_terms = T;
+    a.row_term = row_term.data();
+    a.tasks = tasks.data();
+    a.num_tasks = static_cast<int>(table.tasks.size() / 2);
+    a.m = m;
+    a.scratch = table.scratch;
+    a.frames = F;
+    a.r = r.data();
+    a.Jr = Jr.data();
+    a.term_values = tv.data();
+    a.derivatives = derivatives;
+    launch_frame_residuals(a, s);
+    if (nc > 0) {
+      const int threads = 128, total = nc * Z;
+      galerkin_kernel<<<(total + threads - 1) / threads, threads, 0, s>>>(dyn.FD, spline.first(), spline.weights(),
+                                                                          galerkin_lo.data(), galerkin_hi.data(), n, nc,
+                                                                          Z, Cg.data());
+      TRAJOPT_CUDA_CHECK_LAUNCH();
+    }
+    summary_kernel<<<1, kSummaryThreads, 0, s>>>(tv.data(), F, T, Cg.data(), nc * Z, scalars.data());
+    TRAJOPT_CUDA_CHECK_LAUNCH();
+    TRAJOPT_CUDA_CHECK(cudaMemcpyAsync(host_scalars, scalars.data(), (3 + static_cast<size_t>(T)) * sizeof(double),
+                                       cudaMemcpyDeviceToHost, s));
+    TRAJOPT_CUDA_CHECK(cudaStreamSynchronize(s));
+    f = host_scalars[0];
+    c_inf = host_scalars[1];
+    c_l1 = host_scalars[2];
+    for (int t = 0; t < T; ++t) term_values[static_cast<size_t>(t)] = host_scalars[3 + t];
+  }
+};
+
+DeviceEvaluation::DeviceEvaluation(const TrajectoryProblem& p) : impl_(std::make_unique<Impl>(p)) {}
+DeviceEvaluation::~DeviceEvaluation() = default;
+DeviceEvaluation::DeviceEvaluation(DeviceEvaluation&&) noexcept = default;
+DeviceEvaluation& DeviceEvaluation::operator=(DeviceEvaluation&&) noexcept = default;
+
+const double* DeviceEvaluation::spline(const double* C, void* stream) {
+  impl_->spline.evaluate(C, impl_->X.data(), impl_->n, stream);
+  impl_->have_X = true;
+  return impl_->X.data();
+}
+
+void DeviceEvaluation::evaluate(const DeviceKinematicsView& kin, const DeviceDynamicsView& dyn, bool derivatives,
+                                void* stream) {
+  impl_->evaluate(kin, dyn, derivatives, static_cast<cudaStream_t>(stream));
+}
+
+double DeviceEvaluation::f() const { return impl_->f; }
+double DeviceEvaluation::c_inf() const { return impl_->c_inf; }
+double DeviceEvaluation::c_l1() const { return impl_->c_l1; }
+const std::vector<double>& DeviceEvaluation::term_values() const { return impl_->term_values; }
+const double* DeviceEvaluation::X() const { return impl_->X.data(); }
+const double* DeviceEvaluation::r() const { return impl_->r.data(); }
+const double* DeviceEvaluation::Jr() const { return impl_->Jr.data(); }
+const double* DeviceEvaluation::Cg() const { return impl_->Cg.data(); }
+int DeviceEvaluation::m() const { return impl_->m; }
+
+}  // namespace trajopt::gpu

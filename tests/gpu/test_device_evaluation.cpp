@@ -1,0 +1,271 @@
+// The device evaluation (gpu/optim/device_evaluation.hpp) against the CPU's evaluate_problem on
+// real problems: every shipped config (those needing ../shared only when it is present) and two
+// test tasks (tests/data/all_terms.yaml, fixed_base_terms.yaml) that between them use every term
+// type, floating and fixed base. The control points are perturbed randomly, the CPU evaluates
+// kinematics, dynamics and residuals; the device gets C, the CPU kinematics and dynamics, and
+// must reproduce X, r, Jr, Cg, f, c_inf, c_l1 and the per-term values to 1e-12 relative.
+// Without a GPU the device test skips; the host test runs the ported term code of
+// gpu/optim/device_terms.cuh (compiled as plain C++, one thread per frame) against the same
+// CPU results, so the port is checked on every machine.
+#include <gtest/gtest.h>
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <random>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "core/optim/problem_builder.hpp"
+#include "core/optim/problem_evaluation.hpp"
+#include "gpu/device_info.hpp"
+#include "gpu/optim/device_evaluation.hpp"
+#include "gpu/optim/device_term_table.hpp"
+#include "gpu/util/device_buffer.hpp"
+#include "io/task_setup.hpp"
+#include "test_support.hpp"
+
+namespace trajopt {
+namespace {
+
+static_assert(sizeof(Eigen::Matrix3d) == 9 * sizeof(double) && sizeof(Eigen::Vector3d) == 3 * sizeof(double),
+              "the batches' std::vector<Matrix3d / Vector3d> must be plain arrays of doubles");
+
+constexpr double kTol = 1e-12;
+
+struct Case {
+  std::string name;
+  std::unique_ptr<TaskSetup> setup;  // the problem's robot points into it
+  TrajectoryProblem problem;
+  Eigen::MatrixXd C;                 // the perturbed control points
+  ProblemEvaluation cpu;             // the CPU evaluation at C, with derivatives
+};
+
+bool needs_shared(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str().find("shared/robots") != std::string::npos;
+}
+
+std::unique_ptr<Case> make_case(const std::string& path) {
+  auto c = std::make_unique<Case>();
+  c->name = std::filesystem::path(path).stem().string();
+  c->setup = std::make_unique<TaskSetup>(load_task_setup(path));
+  TaskSetup& s = *c->setup;
+  if (c->name == "all_terms") {
+    // What the task format cannot say: a heading that turns (the term supports it), and one
+    // joint without an effort limit (torque_limit then leaves it alone).
+    for (ObjectiveSpec& o : s.task.objectives)
+      if (o.type == "heading") {
+        o.has_yaw_rate = true;
+        o.yaw_rate = 0.2;
+      }
+    s.model.limits[static_cast<size_t>(s.model.num_root() + 1)].effort = 0.0;
+  }
+  ProblemInputs in;
+  in.task = &s.task;
+  in.dynamics = s.dynamics_model();
+  in.x_initial = s.x_initial;
+  in.x_final = s.x_final;
+  c->problem = build_problem(in);
+  const TrajectoryProblem& p = c->problem;
+  std::mt19937 rng(11);
+  std::normal_distribution<double> g(0.0, 0.02);
+  c->C = p.C0;
+  for (int j = 0; j < p.num_control_points(); ++j)
+    if (!p.fixed[static_cast<size_t>(j)])
+      for (int a = 0; a < p.n(); ++a) c->C(a, j) += g(rng);
+  evaluate_problem(p, c->C, c->cpu, true);
+  return c;
+}
+
+// Built once for both tests (the CPU evaluations dominate the run time).
+const std::vector<std::unique_ptr<Case>>& cases() {
+  static const std::vector<std::unique_ptr<Case>> all = [] {
+    std::vector<std::string> files;
+    for (const auto& f : std::filesystem::directory_iterator(testing::source_dir() + "/configs"))
+      if (f.path().extension() == ".yaml") files.push_back(f.path().string());
+    std::sort(files.begin(), files.end());
+    files.push_back(testing::source_dir() + "/tests/data/all_terms.yaml");
+    files.push_back(testing::source_dir() + "/tests/data/fixed_base_terms.yaml");
+    std::vector<std::unique_ptr<Case>> out;
+    for (const std::string& f : files) {
+      if (needs_shared(f) && !testing::have_shared()) {
+        std::cout << "[ note ] " << f << " needs ../shared, which is absent: not used\n";
+        continue;
+      }
+      out.push_back(make_case(f));
+    }
+    return out;
+  }();
+  return all;
+}
+
+// max |a - b| / max |b| over count entries taken by index (0 when both are all zero).
+template <class A, class B>
+double rel_diff(size_t count, A a, B b) {
+  double d = 0.0, scale = 0.0;
+  for (size_t k = 0; k < count; ++k) {
+    d = std::max(d, std::abs(a(k) - b(k)));
+    scale = std::max(scale, std::abs(b(k)));
+  }
+  return d == 0.0 ? 0.0 : d / scale;
+}
+
+double rel_scalar(double a, double b) { return a == b ? 0.0 : std::abs(a - b) / std::abs(b); }
+
+// r (m x F) and Jr (F m 3n) against the CPU's, term by term (each term's rows over all frames
+// scaled by that term's largest entry).
+void expect_residuals_match(const Case& c, const std::vector<double>& r, const std::vector<double>* Jr,
+                            const std::string& what) {
+  const TrajectoryProblem& p = c.problem;
+  const ProblemEvaluation& e = c.cpu;
+  const int m = e.m, F = p.num_frames(), n = p.n();
+  int row0 = 0;
+  for (const auto& term : p.terms) {
+    const int rows = term->rows();
+    const size_t cells = static_cast<size_t>(rows) * F;
+    const auto at = [&](size_t k) { return static_cast<size_t>(k / rows) * m + row0 + k % rows; };
+    EXPECT_LE(rel_diff(cells, [&](size_t k) { return r[at(k)]; }, [&](size_t k) { return e.r.data()[at(k)]; }), kTol)
+        << what << ": " << c.name << ", r of " << term->name();
+    if (Jr) {
+      // Entry k: frame, column, row within the term.
+      const size_t per_frame = static_cast<size_t>(rows) * 3 * n;
+      const auto jat = [&](size_t k) {
+        const size_t i = k / per_frame, rest = k % per_frame;
+        return i * static_cast<size_t>(m) * 3 * n + (rest / rows) * m + row0 + rest % rows;
+      };
+      EXPECT_LE(rel_diff(per_frame * F, [&](size_t k) { return (*Jr)[jat(k)]; },
+                         [&](size_t k) { return e.Jr[jat(k)]; }),
+                kTol)
+          << what << ": " << c.name << ", Jr of " << term->name();
+    }
+    row0 += rows;
+  }
+}
+
+void expect_term_values_match(const Case& c, const std::vector<double>& tv, const std::string& what) {
+  ASSERT_EQ(tv.size(), c.cpu.term_values.size()) << what << ": " << c.name;
+  for (size_t t = 0; t < tv.size(); ++t)
+    EXPECT_LE(rel_scalar(tv[t], c.cpu.term_values[t]), kTol) << what << ": " << c.name << ", value of " << c.problem.terms[t]->name();
+}
+
+TEST(DeviceTermsOnHost, PortedTermsMatchTheCpuTermsOnEveryTask) {
+  std::set<TermType> seen;
+  bool fixed_base = false;
+  for (const auto& cp : cases()) {
+    const Case& c = *cp;
+    const TrajectoryProblem& p = c.problem;
+    const ProblemEvaluation& e = c.cpu;
+    const int n = p.n(), F = p.num_frames(), m = e.m;
+    const gpu::TermTable table = gpu::build_term_table(p);
+    ASSERT_EQ(table.m, m);
+    for (const auto& t : p.terms) seen.insert(t->spec().type);
+    fixed_base = fixed_base || p.nc() == 0;
+
+    gpu::FrameData fd = gpu::host_frame_data(table);
+    fd.X = e.X.data();
+    fd.R = e.kin.R.data()->data();
+    fd.t = e.kin.t.data()->data();
+    fd.a = e.kin.a.data()->data();
+    fd.v = e.kin.v.data()->data();
+    fd.FD = e.dyn.FD.data();
+    fd.D = e.dyn.D.data();
+    const size_t jsize = static_cast<size_t>(m) * 3 * n;
+    std::vector<double> r(static_cast<size_t>(m) * F, 0.0), Jr(jsize * F, 0.0), tv(p.terms.size(), 0.0);
+    std::vector<double> scratch(static_cast<size_t>(table.scratch));
+    for (int i = 2; i < F; ++i) {
+      fd.i = i;
+      double* ri = r.data() + static_cast<size_t>(i) * m;
+      gpu::frame_prework(fd, table.terms.data(), table.tasks.data(), static_cast<int>(table.tasks.size() / 2),
+                         scratch.data(), 0, 1);
+      gpu::frame_values(fd, table.terms.data(), table.row_term.data(), m, scratch.data(), ri, 0, 1);
+      gpu::frame_jacobian(fd, table.terms.data(), table.row_term.data(), m, scratch.data(), Jr.data() + i * jsize, 0, 1);
+      for (size_t t = 0; t < table.terms.size(); ++t) {
+        double s = 0.0;
+        for (int k = 0; k < table.terms[t].rows; ++k) s += ri[table.terms[t].row0 + k] * ri[table.terms[t].row0 + k];
+        tv[t] += 0.5 * s;
+      }
+    }
+    expect_residuals_match(c, r, &Jr, "host");
+    expect_term_values_match(c, tv, "host");
+  }
+  // The tasks above must exercise every term type and a fixed base, or this test proves less.
+  EXPECT_EQ(seen.size(), 11u);
+  EXPECT_TRUE(fixed_base);
+}
+
+TEST(DeviceEvaluation, MatchesTheCpuEvaluationOnEveryTask) {
+  std::string why;
+  if (gpu::list_devices(&why).empty()) GTEST_SKIP() << "no CUDA device: " << why;
+  for (const auto& cp : cases()) {
+    const Case& c = *cp;
+    const TrajectoryProblem& p = c.problem;
+    const ProblemEvaluation& e = c.cpu;
+    const int n = p.n(), F = p.num_frames(), Z = p.num_control_points(), nc = p.nc(), m = e.m;
+    gpu::DeviceEvaluation de(p);
+    ASSERT_EQ(de.m(), m);
+
+    gpu::DeviceBuffer<double> C;
+    C.upload(c.C.data(), static_cast<size_t>(c.C.size()));
+    const double* dX = de.spline(C.data());
+    std::vector<double> X(static_cast<size_t>(n) * F);
+    TRAJOPT_CUDA_CHECK(cudaMemcpy(X.data(), dX, X.size() * sizeof(double), cudaMemcpyDeviceToHost));
+    EXPECT_LE(rel_diff(X.size(), [&](size_t k) { return X[k]; }, [&](size_t k) { return e.X.data()[k]; }), kTol)
+        << c.name << ": X";
+
+    // The CPU's kinematics and dynamics of X, as G1a's device stages would leave them.
+    gpu::DeviceBuffer<double> R, t, a, v, FD, D, force, pen, pos;
+    R.upload(e.kin.R.data()->data(), 9 * e.kin.R.size());
+    t.upload(e.kin.t.data()->data(), 3 * e.kin.t.size());
+    a.upload(e.kin.a.data()->data(), 3 * e.kin.a.size());
+    v.upload(e.kin.v.data()->data(), 3 * e.kin.v.size());
+    FD.upload(e.dyn.FD.data(), static_cast<size_t>(e.dyn.FD.size()));
+    D.upload(e.dyn.D.data(), e.dyn.D.size());
+    if (!e.dyn.force.empty()) force.upload(e.dyn.force.data()->data(), 3 * e.dyn.force.size());
+    pen.upload(e.dyn.penetration.data(), e.dyn.penetration.size());
+    if (!e.dyn.position.empty()) pos.upload(e.dyn.position.data()->data(), 3 * e.dyn.position.size());
+    const gpu::DeviceKinematicsView kin{R.data(), t.data(), a.data(), v.data()};
+    const gpu::DeviceDynamicsView dyn{FD.data(), D.data(), force.data(), pen.data(), pos.data()};
+
+    for (const bool derivatives : {true, false}) {
+      const std::string what = derivatives ? "device" : "device (no derivatives)";
+      de.evaluate(kin, dyn, derivatives);
+      std::vector<double> r(static_cast<size_t>(m) * F), Jr;
+      TRAJOPT_CUDA_CHECK(cudaMemcpy(r.data(), de.r(), r.size() * sizeof(double), cudaMemcpyDeviceToHost));
+      if (derivatives) {
+        Jr.resize(static_cast<size_t>(F) * m * 3 * n);
+        TRAJOPT_CUDA_CHECK(cudaMemcpy(Jr.data(), de.Jr(), Jr.size() * sizeof(double), cudaMemcpyDeviceToHost));
+      }
+      expect_residuals_match(c, r, derivatives ? &Jr : nullptr, what);
+      expect_term_values_match(c, de.term_values(), what);
+      EXPECT_LE(rel_scalar(de.f(), e.f), kTol) << what << ": " << c.name << ": f";
+      EXPECT_LE(rel_scalar(de.c_inf(), e.c_inf), kTol) << what << ": " << c.name << ": c_inf";
+      EXPECT_LE(rel_scalar(de.c_l1(), e.c_l1), kTol) << what << ": " << c.name << ": c_l1";
+      std::vector<double> Cg(static_cast<size_t>(nc) * Z);
+      if (!Cg.empty())
+        TRAJOPT_CUDA_CHECK(cudaMemcpy(Cg.data(), de.Cg(), Cg.size() * sizeof(double), cudaMemcpyDeviceToHost));
+      EXPECT_LE(rel_diff(Cg.size(), [&](size_t k) { return Cg[k]; }, [&](size_t k) { return e.Cg.data()[k]; }), kTol)
+          << what << ": " << c.name << ": Cg";
+    }
+  }
+}
+
+TEST(DeviceEvaluation, EvaluateBeforeSplineIsAnError) {
+  std::string why;
+  if (gpu::list_devices(&why).empty()) GTEST_SKIP() << "no CUDA device: " << why;
+  const Case& c = *cases().back();
+  gpu::DeviceEvaluation de(c.problem);
+  const gpu::DeviceKinematicsView kin{nullptr, nullptr, nullptr, nullptr};
+  const gpu::DeviceDynamicsView dyn{nullptr, nullptr, nullptr, nullptr, nullptr};
+  EXPECT_THROW(de.evaluate(kin, dyn, true), std::logic_error);
+}
+
+}  // namespace
+}  // namespace trajopt
