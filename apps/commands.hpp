@@ -14,5 +14,6 @@ Runner add_run(CLI::App& app);
 Runner add_bench(CLI::App& app);
 Runner add_simulate(CLI::App& app);
 Runner add_render(CLI::App& app);
+Runner add_report(CLI::App& app);
 
 }  // namespace trajopt::app

@@ -34,6 +34,7 @@ int main(int argc, char** argv) {
       app::add_bench_dynamics);
   sub("simulate", "Simulate a task's robot forward through the dynamics and write the trajectory", app::add_simulate);
   sub("render", "Render a result off-screen into PNG frames (for a video: scripts/frames_to_mp4.sh)", app::add_render);
+  sub("report", "Print a result's physical validity: residual, penetration, slip, limits, energy, gait", app::add_report);
 
   try {
     app.parse(argc, argv);
