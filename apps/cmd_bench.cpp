@@ -1,7 +1,9 @@
-// `trajopt bench TASK [--iterations K] [--threads T]... [--frames F]... [--json FILE]`: measured
-// per-iteration cost of the optimizer and its parts (evaluation = kinematics + dynamics +
-// residuals, KKT assembly, BCR factorize + solve, one line-search trial), with Eigen's SparseLU
-// on the same KKT matrix timed beside BCR. A benchmark, not a test: it prints a table and JSON.
+// `trajopt bench TASK [--device cpu|cuda]... [--iterations K] [--threads T]... [--frames F]...
+// [--json FILE]`: measured per-iteration cost of the optimizer and its parts through the backend
+// interface the solver drives (evaluation = kinematics + dynamics + residuals with derivatives,
+// KKT assembly, BCR factorize + solve, the line-search trials), so the CPU and the GPU are timed
+// doing the same work; on the CPU, Eigen's SparseLU on the same KKT matrix is timed beside BCR.
+// A benchmark, not a test: it prints a table and JSON.
 #include <spdlog/spdlog.h>
 
 #include <Eigen/SparseLU>
@@ -10,14 +12,17 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "apps/backend_factory.hpp"
 #include "apps/commands.hpp"
+#include "apps/device_choice.hpp"
 #include "apps/exit_codes.hpp"
-#include "core/linalg/block_cyclic_reduction.hpp"
-#include "core/linalg/iterative_refinement.hpp"
+#include "core/optim/cpu_backend.hpp"
 #include "core/optim/kkt_assembly.hpp"
 #include "core/optim/problem_builder.hpp"
-#include "core/optim/problem_evaluation.hpp"
 #include "io/task_setup.hpp"
+#ifdef TRAJOPT_HAVE_CUDA
+#include "gpu/device_info.hpp"
+#endif
 
 namespace trajopt::app {
 
@@ -63,13 +68,29 @@ Eigen::SparseMatrix<double> to_sparse(const SbtMatrix& A) {
 
 }  // namespace
 
+double median(std::vector<double> t) {
+  if (t.empty()) return 0.0;
+  std::sort(t.begin(), t.end());
+  return t[t.size() / 2];
+}
+
+// Device memory in use on GPU 0 [bytes] (0 without a GPU), to measure a backend's footprint.
+std::size_t device_memory_used() {
+#ifdef TRAJOPT_HAVE_CUDA
+  std::size_t free_b = 0, total_b = 0;
+  if (gpu::device_memory(0, &free_b, &total_b)) return total_b - free_b;
+#endif
+  return 0;
+}
+
 Runner add_bench(CLI::App& app) {
   struct Options {
     std::string task;
-    std::vector<std::string> overrides, package_path;
+    std::vector<std::string> overrides, package_path, devices{"cpu"};
     std::vector<int> threads{1, 2};
     std::vector<double> durations;
-    int repeat = 3;
+    std::vector<int> frames;
+    int iterations = 5;
     bool sparse = true;
     std::string json;
   };
@@ -77,61 +98,94 @@ Runner add_bench(CLI::App& app) {
   app.add_option("task", opt->task, "Task file (.yaml)")->required();
   app.add_option("--set", opt->overrides, "Override a task key: key.path=value (repeatable)");
   app.add_option("--package-path", opt->package_path, "Folders holding ROS packages");
-  app.add_option("--threads", opt->threads, "Thread counts to time (default 1 2)");
-  app.add_option("--duration", opt->durations, "Horizon durations [s] to time (frames = duration/dt + 1); default the task's");
-  app.add_option("--repeat", opt->repeat, "Repetitions per measurement (median reported)")->check(CLI::PositiveNumber);
+  app.add_option("--device", opt->devices, "Backends to time: cpu, cuda (repeatable; default cpu)")
+      ->check(CLI::IsMember({"cpu", "cuda"}));
+  app.add_option("--threads", opt->threads, "CPU thread counts to time (default 1 2)");
+  app.add_option("--frames", opt->frames, "Frame counts to time (horizon = (frames - 1) dt); default the task's");
+  app.add_option("--duration", opt->durations, "Horizon durations [s] to time, instead of --frames");
+  app.add_option("--iterations,--repeat", opt->iterations, "Timed iterations per measurement (median reported)")
+      ->check(CLI::PositiveNumber);
   app.add_flag("!--no-sparse", opt->sparse, "Skip the SparseLU comparison");
   app.add_option("--json", opt->json, "Also write the results as JSON to this file");
   return [opt]() {
     nlohmann::json out = nlohmann::json::array();
-    std::cout << fmt::format("{:<16} {:>4} {:>7} {:>4} {:>3} | {:>9} {:>9} {:>9} {:>9} {:>10} | {:>10}\n", "task", "dof", "frames",
-                             "Z", "thr", "eval ms", "assem ms", "bcr ms", "trial ms", "iter ms", "sparseLU ms");
-    std::vector<double> durations = opt->durations;
-    if (durations.empty()) durations.push_back(-1.0);
-    for (double dur : durations) {
-      std::vector<std::string> ov = opt->overrides;
-      if (dur > 0) ov.push_back(fmt::format("horizon.duration={}", dur));
-      const TaskSetup setup = load_task_setup(opt->task, ov, opt->package_path);
-      ProblemInputs in;
-      in.task = &setup.task;
-      in.dynamics = setup.dynamics_model();
-      in.x_initial = setup.x_initial;
-      in.x_final = setup.x_final;
-      for (int th : opt->threads) {
-        TrajectoryProblem p = build_problem(in);
-        p.threads = th;
-        ProblemEvaluation e, trial;
-        KktSystem kkt;
-        BcrOptions bo;
-        bo.threads = th;
-        bo.min_rcond = 0.0;
-        BlockCyclicReduction bcr(bo);
-        const double t_eval = median_ms(opt->repeat, [&] { evaluate_problem(p, p.C0, e, true); });
-        const double t_asm = median_ms(opt->repeat, [&] { assemble_kkt(p, e, 1e-3, 1e-9, kkt); });
-        Eigen::VectorXd x;
-        const double t_bcr = median_ms(opt->repeat, [&] {
-          bcr.factorize(kkt.K);
-          x = solve_refined(bcr, kkt.K, kkt.rhs).x;
-        });
-        const double t_trial = median_ms(opt->repeat, [&] { evaluate_problem(p, p.C0, trial, false); });
-        double t_sparse = -1.0;
-        if (opt->sparse && th == opt->threads.front()) {
-          const Eigen::SparseMatrix<double> S = to_sparse(kkt.K);
-          t_sparse = median_ms(std::min(opt->repeat, 2), [&] {
-            Eigen::SparseLU<Eigen::SparseMatrix<double>> lu;
-            lu.compute(S);
-            x = lu.solve(kkt.rhs);
-          });
+    std::cout << fmt::format("{:<16} {:>4} {:>7} {:>4} {:<6} {:>3} | {:>9} {:>9} {:>9} {:>9} {:>10} | {:>10} {:>9}\n", "task",
+                             "dof", "frames", "Z", "device", "thr", "eval ms", "assem ms", "bcr ms", "trial ms", "iter ms",
+                             "sparseLU ms", "dev MiB");
+    std::vector<std::string> horizons;  // --set overrides, one per measured size
+    for (double d : opt->durations) horizons.push_back(fmt::format("horizon.duration={}", d));
+    if (horizons.empty() && opt->frames.empty()) horizons.emplace_back();
+    for (const std::string& device_name : opt->devices) {
+      const Device device = parse_device(device_name);
+      for (size_t h = 0; h < horizons.size() + opt->frames.size(); ++h) {
+        std::vector<std::string> ov = opt->overrides;
+        if (h < horizons.size()) {
+          if (!horizons[h].empty()) ov.push_back(horizons[h]);
+        } else {
+          // The task's dt, read once without the override, fixes the duration of F frames.
+          const TaskSetup probe = load_task_setup(opt->task, opt->overrides, opt->package_path);
+          const int F = opt->frames[h - horizons.size()];
+          ov.push_back(fmt::format("horizon.duration={:.10g}", (F - 1) * probe.task.horizon.dt));
         }
-        // An iteration: one evaluation with derivatives, assembly, BCR and (typically) 2 trials.
-        const double t_iter = t_eval + t_asm + t_bcr + 2.0 * t_trial;
-        std::cout << fmt::format("{:<16} {:>4} {:>7} {:>4} {:>3} | {:>9.2f} {:>9.2f} {:>9.2f} {:>9.2f} {:>10.2f} | {:>10}\n",
-                                 setup.task.name, p.n(), p.num_frames(), p.num_control_points(), th, t_eval, t_asm, t_bcr,
-                                 t_trial, t_iter, t_sparse >= 0 ? fmt::format("{:.2f}", t_sparse) : std::string("-"));
-        out.push_back({{"task", setup.task.name}, {"dof", p.n()}, {"frames", p.num_frames()},
-                       {"control_points", p.num_control_points()}, {"threads", th}, {"evaluate_ms", t_eval},
-                       {"assemble_ms", t_asm}, {"bcr_ms", t_bcr}, {"trial_ms", t_trial}, {"iteration_ms", t_iter},
-                       {"sparse_lu_ms", t_sparse}, {"kkt_block", p.kkt_block()}, {"kkt_blocks", p.kkt_blocks()}});
+        const TaskSetup setup = load_task_setup(opt->task, ov, opt->package_path);
+        ProblemInputs in;
+        in.task = &setup.task;
+        in.dynamics = setup.dynamics_model();
+        in.x_initial = setup.x_initial;
+        in.x_final = setup.x_final;
+        const std::vector<int> thread_counts = device == Device::Cpu ? opt->threads : std::vector<int>{0};
+        for (int th : thread_counts) {
+          TrajectoryProblem p = build_problem(in);
+          p.threads = th;
+          const std::size_t mem0 = device == Device::Cuda ? device_memory_used() : 0;
+          BackendChoice choice = make_backend(device, p, setup.task.name);
+          SolverBackend& backend = *choice.backend;
+          // One untimed warm-up iteration (allocations, cuBLAS handles, caches), then K timed
+          // ones of what the solver does: evaluate with derivatives, build and solve the KKT
+          // system, two line-search trials; the iterate does not move, so every one is alike.
+          std::vector<double> t_eval, t_asm, t_bcr, t_trial, t_iter;
+          for (int k = 0; k <= opt->iterations; ++k) {
+            const BackendTimings b0 = backend.timings();
+            const auto t0 = Clock::now();
+            backend.evaluate();
+            const StepInfo step = backend.compute_step(1e-3, 1e-9);
+            if (!step.ok) throw std::runtime_error("bench: the KKT solve failed: " + step.failure);
+            backend.trial(1.0);
+            backend.trial(0.5);
+            const double total = ms_since(t0);
+            const BackendTimings b1 = backend.timings();
+            if (k == 0) continue;
+            t_eval.push_back(1e3 * (b1.evaluate - b0.evaluate));
+            t_asm.push_back(1e3 * (b1.assemble - b0.assemble));
+            t_bcr.push_back(1e3 * (b1.solve - b0.solve));
+            t_trial.push_back(0.5e3 * (b1.line_search - b0.line_search));
+            t_iter.push_back(total);
+          }
+          const double mem_mib = device == Device::Cuda ? static_cast<double>(device_memory_used() - mem0) / 1048576.0 : 0.0;
+          double t_sparse = -1.0;
+          if (opt->sparse && device == Device::Cpu && th == thread_counts.front()) {
+            const auto& cpu = dynamic_cast<const CpuBackend&>(backend);
+            const Eigen::SparseMatrix<double> S = to_sparse(cpu.kkt().K);
+            Eigen::VectorXd x;
+            t_sparse = median_ms(2, [&] {
+              Eigen::SparseLU<Eigen::SparseMatrix<double>> lu;
+              lu.compute(S);
+              x = lu.solve(cpu.kkt().rhs);
+            });
+          }
+          const std::string thr = device == Device::Cpu ? std::to_string(th) : std::string("-");
+          std::cout << fmt::format("{:<16} {:>4} {:>7} {:>4} {:<6} {:>3} | {:>9.3f} {:>9.3f} {:>9.3f} {:>9.3f} {:>10.3f} | {:>10} {:>9}\n",
+                                   setup.task.name, p.n(), p.num_frames(), p.num_control_points(), device_name, thr,
+                                   median(t_eval), median(t_asm), median(t_bcr), median(t_trial), median(t_iter),
+                                   t_sparse >= 0 ? fmt::format("{:.2f}", t_sparse) : std::string("-"),
+                                   device == Device::Cuda ? fmt::format("{:.0f}", mem_mib) : std::string("-"));
+          out.push_back({{"task", setup.task.name}, {"dof", p.n()}, {"frames", p.num_frames()},
+                         {"control_points", p.num_control_points()}, {"device", device_name},
+                         {"device_name", choice.device_name}, {"threads", th}, {"evaluate_ms", median(t_eval)},
+                         {"assemble_ms", median(t_asm)}, {"bcr_ms", median(t_bcr)}, {"trial_ms", median(t_trial)},
+                         {"iteration_ms", median(t_iter)}, {"sparse_lu_ms", t_sparse}, {"device_memory_mib", mem_mib},
+                         {"kkt_block", p.kkt_block()}, {"kkt_blocks", p.kkt_blocks()}, {"iterations", opt->iterations}});
+        }
       }
     }
     if (!opt->json.empty()) std::ofstream(opt->json) << out.dump(2) << "\n";

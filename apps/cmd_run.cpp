@@ -1,26 +1,34 @@
-// `trajopt run TASK... [--device] [--out DIR] [--set ...]`: optimizes the motion of each task on
-// the chosen backend and writes trajectory.csv and result.json. Ctrl-C stops cleanly and writes
-// the best iterate; a run that does not converge writes its best iterate and exits with 3.
+// `trajopt run TASK... [--device] [--jobs N] [--out DIR] [--set ...]`: optimizes the motion of
+// each task on the chosen backend and writes trajectory.csv and result.json. Several tasks (or a
+// folder of them) form a batch solved in one process, --jobs at a time: on the GPU each task has
+// its own backend and stream, so they share the device concurrently; on the CPU the cores are
+// split between them. Ctrl-C stops every task cleanly and writes its best iterate; a run that
+// does not converge writes its best iterate and exits with 3 (a batch exits with its worst code).
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <csignal>
 #include <filesystem>
 #include <iostream>
+#include <mutex>
 #include <nlohmann/json.hpp>
+#include <thread>
 
+#include "apps/backend_factory.hpp"
 #include "apps/commands.hpp"
 #include "apps/device_choice.hpp"
 #include "apps/exit_codes.hpp"
 #include "apps/problem_summary.hpp"
 #include "core/optim/continuation.hpp"
-#include "core/optim/cpu_backend.hpp"
 #include "core/optim/problem_builder.hpp"
 #include "core/optim/sqp_solver.hpp"
 #include "core/trajectory/trajectory.hpp"
 #include "io/input_error.hpp"
 #include "io/render/render_after_run.hpp"
+#include "io/report_writer.hpp"
 #include "io/result_reader.hpp"
 #include "io/result_writer.hpp"
 #include "io/task_setup.hpp"
@@ -41,12 +49,24 @@ nlohmann::json history_json(const SqpResult& r) {
   return h;
 }
 
-int run_one(const std::string& path, const std::vector<std::string>& overrides, const std::vector<std::string>& package_path,
-            const std::string& device_opt, const std::string& out_opt) {
-  TaskSetup setup = load_task_setup(path, overrides, package_path);
-  std::cout << problem_summary(setup) << "\n";
-  const Device device = resolve_device(device_opt.empty() ? setup.task.solver.device : parse_device(device_opt));
-  (void)device;  // only the CPU backend exists in this build path (see resolve_device)
+struct RunContext {
+  std::vector<std::string> overrides, package_path;
+  std::string device, out;
+  bool batch = false;          // several tasks: log lines name their task, no progress bar
+  int threads_per_task = 0;    // 0 = the task's own setting
+};
+
+std::mutex g_print;
+
+int run_one(const std::string& path, const RunContext& rc) {
+  TaskSetup setup = load_task_setup(path, rc.overrides, rc.package_path);
+  if (rc.threads_per_task > 0 && setup.task.solver.threads == 0) setup.task.solver.threads = rc.threads_per_task;
+  {
+    const std::lock_guard<std::mutex> lock(g_print);
+    std::cout << problem_summary(setup) << "\n";
+  }
+  const Device requested = rc.device.empty() ? setup.task.solver.device : parse_device(rc.device);
+  const std::string prefix = rc.batch ? setup.task.name + ": " : std::string();
 
   ProblemInputs in;
   in.task = &setup.task;
@@ -56,7 +76,8 @@ int run_one(const std::string& path, const std::vector<std::string>& overrides, 
   if (!setup.task.solver.warm_start.empty())
     in.warm_start_frames = read_result_configurations(setup.task.solver.warm_start, setup.model).X;
   TrajectoryProblem problem = build_problem(in);
-  CpuBackend backend(problem);
+  BackendChoice choice = make_backend(requested, problem, setup.task.name);
+  SolverBackend& backend = *choice.backend;
 
   SqpOptions so;
   so.max_iterations = setup.task.solver.max_iterations;
@@ -66,13 +87,13 @@ int run_one(const std::string& path, const std::vector<std::string>& overrides, 
   so.initial_damping = setup.task.solver.initial_damping;
   so.body_weight = problem.body_weight();
 
-  const bool tty = isatty(STDERR_FILENO) != 0 && spdlog::get_level() <= spdlog::level::info;
+  const bool tty = !rc.batch && isatty(STDERR_FILENO) != 0 && spdlog::get_level() <= spdlog::level::info;
   SqpCallbacks cb;
   cb.stop = &g_stop;
   cb.on_iteration = [&](const IterationRecord& it) {
     if (tty) std::cerr << "\r\033[K";
-    spdlog::info("iter {:4d}  objective {:.6e}  |C| {:.3e} ({:.2e} mg)  step {:.2e}  alpha {:.3f}  damping {:.1e}  ratio {:+.2f}  {:.2f} s",
-                 it.iteration, 2.0 * it.f, it.c_inf, it.c_inf / so.body_weight, it.step_inf, it.alpha, it.damping,
+    spdlog::info("{}iter {:4d}  objective {:.6e}  |C| {:.3e} ({:.2e} mg)  step {:.2e}  alpha {:.3f}  damping {:.1e}  ratio {:+.2f}  {:.2f} s",
+                 prefix, it.iteration, 2.0 * it.f, it.c_inf, it.c_inf / so.body_weight, it.step_inf, it.alpha, it.damping,
                  it.ratio, it.seconds);
     if (tty) {
       const int width = 30, done = width * it.iteration / std::max(1, so.max_iterations);
@@ -80,15 +101,15 @@ int run_one(const std::string& path, const std::vector<std::string>& overrides, 
                 << "] " << it.iteration << "/" << so.max_iterations << std::flush;
     }
   };
-  g_stop.store(false);
-  auto previous = std::signal(SIGINT, on_sigint);
-  spdlog::info("solving '{}' on the {} backend ({} threads)", setup.task.name, backend.name(),
-               setup.task.solver.threads > 0 ? std::to_string(setup.task.solver.threads) : std::string("all"));
+  spdlog::info("solving '{}' on the {} backend ({})", setup.task.name, backend.name(),
+               choice.device == Device::Cuda ? choice.device_name
+               : setup.task.solver.threads > 0 ? std::to_string(setup.task.solver.threads) + " threads"
+                                               : std::string("all threads"));
   ContinuationOptions co;
   co.stages = setup.task.solver.continuation_stages;
   co.factor = setup.task.solver.continuation_factor;
   const ContinuationResult cr = solve_with_continuation(problem, backend, so, co, cb, [&](int s, const ContactParams& cp) {
-    spdlog::info("stage {}/{}: contact smoothing {:.2g} m, friction smoothing {:.2g} m/s", s + 1, co.stages, cp.smoothing,
+    spdlog::info("{}stage {}/{}: contact smoothing {:.2g} m, friction smoothing {:.2g} m/s", prefix, s + 1, co.stages, cp.smoothing,
                  cp.friction_smoothing);
   });
   SqpResult res = cr.final;
@@ -96,12 +117,12 @@ int run_one(const std::string& path, const std::vector<std::string>& overrides, 
   res.seconds = cr.seconds;
   res.history.clear();  // the whole convergence history, stage after stage
   for (const SqpResult& st : cr.stages) res.history.insert(res.history.end(), st.history.begin(), st.history.end());
-  std::signal(SIGINT, previous);
   if (tty) std::cerr << "\r\033[K";
 
   const Trajectory traj = make_trajectory(problem.dynamics, problem.spline.evaluate(backend.iterate()), problem.threads);
   const BackendTimings tm = backend.timings();
   nlohmann::json info{{"backend", backend.name()},
+                      {"device", choice.device_name},
                       {"status", to_string(res.status)},
                       {"message", res.message},
                       {"iterations", res.iterations},
@@ -113,7 +134,8 @@ int run_one(const std::string& path, const std::vector<std::string>& overrides, 
                       {"control_points", problem.num_control_points()},
                       {"history", history_json(res)}};
   for (const auto& [name, value] : backend.term_values()) info["terms"][name] = 2.0 * value;
-  const std::string dir = out_opt.empty() ? setup.task.output.directory : out_opt;
+  info["validity"] = validity_report_json(setup, traj);  // docs/report.md
+  const std::string dir = rc.out.empty() ? setup.task.output.directory : rc.out;
   write_result(dir, setup, traj, info, setup.task.output.csv, setup.task.output.json);
   render::render_after_run(setup, traj, dir);  // when output.render.enabled: frames into <dir>/frames
   const double dx = traj.X.rows() >= 3 && setup.model.num_root() ? traj.X(0, traj.num_frames() - 1) - traj.X(0, 0) : 0.0;
@@ -134,6 +156,7 @@ Runner add_run(CLI::App& app) {
     std::vector<std::string> tasks;
     std::vector<std::string> overrides, package_path;
     std::string device, out;
+    int jobs = 0;
   };
   auto opt = std::make_shared<Options>();
   app.add_option("tasks", opt->tasks, "Task files (.yaml) or folders of them")->required();
@@ -142,6 +165,9 @@ Runner add_run(CLI::App& app) {
   app.add_option("--device", opt->device, "cpu, cuda or auto (default: the task's solver.device)")
       ->check(CLI::IsMember({"cpu", "cuda", "auto"}));
   app.add_option("--out", opt->out, "Output directory (overrides output.directory; one task only)");
+  app.add_option("--jobs", opt->jobs,
+                 "Tasks solved at once in a batch (default: 1 on the CPU, up to 16 sharing the GPU)")
+      ->check(CLI::NonNegativeNumber);
   return [opt]() {
     std::vector<std::string> files;
     for (const std::string& t : opt->tasks) {
@@ -150,6 +176,7 @@ Runner add_run(CLI::App& app) {
         for (const auto& e : std::filesystem::directory_iterator(t))
           if (e.path().extension() == ".yaml" || e.path().extension() == ".yml") in_dir.push_back(e.path().string());
         std::sort(in_dir.begin(), in_dir.end());
+        if (in_dir.empty()) throw InputError(t, "", "the folder holds no task files (.yaml)");
         files.insert(files.end(), in_dir.begin(), in_dir.end());
       } else {
         files.push_back(t);
@@ -157,13 +184,62 @@ Runner add_run(CLI::App& app) {
     }
     if (!opt->out.empty() && files.size() > 1)
       throw InputError("--out", "", "--out names one directory; with several tasks use each task's output.directory");
-    int worst = exit_code::kSuccess;
-    for (const std::string& f : files) {
-      const int rc = run_one(f, opt->overrides, opt->package_path, opt->device, opt->out);
-      if (rc == exit_code::kInterrupted) return rc;
-      worst = std::max(worst, rc);
+    RunContext rc{opt->overrides, opt->package_path, opt->device, opt->out, files.size() > 1, 0};
+    // On the GPU the tasks share the device through their own streams; on the CPU concurrent
+    // tasks split the cores (each its share of OpenMP threads).
+    const bool on_gpu = opt->device != "cpu" && files.size() > 1 && gpu_available();
+    int jobs = opt->jobs > 0 ? opt->jobs : (on_gpu ? 16 : 1);
+    jobs = std::max(1, std::min<int>(jobs, static_cast<int>(files.size())));
+    if (jobs > 1) rc.threads_per_task = std::max(1, static_cast<int>(std::thread::hardware_concurrency()) / jobs);
+
+    g_stop.store(false);
+    auto previous = std::signal(SIGINT, on_sigint);
+    std::vector<int> codes(files.size(), exit_code::kSuccess);
+    std::atomic<size_t> next{0};
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto worker = [&]() {
+      for (size_t k = next++; k < files.size(); k = next++) {
+        if (g_stop.load()) {
+          codes[k] = exit_code::kInterrupted;
+          continue;
+        }
+        try {
+          codes[k] = run_one(files[k], rc);
+        } catch (const InputError& e) {
+          if (!rc.batch) throw;
+          spdlog::error("{}", e.what());
+          codes[k] = exit_code::kBadInput;
+        } catch (const std::exception& e) {
+          if (!rc.batch) throw;
+          spdlog::error("{}: internal error: {}", files[k], e.what());
+          codes[k] = exit_code::kInternalError;
+        }
+      }
+    };
+    try {
+      if (jobs == 1) {
+        worker();
+      } else {
+        std::vector<std::thread> pool;
+        for (int j = 0; j < jobs; ++j) pool.emplace_back(worker);
+        for (auto& th : pool) th.join();
+      }
+    } catch (...) {
+      std::signal(SIGINT, previous);
+      throw;
     }
-    return worst;
+    std::signal(SIGINT, previous);
+    if (rc.batch) {
+      const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const auto converged = std::count(codes.begin(), codes.end(), exit_code::kSuccess);
+      spdlog::info("batch: {} tasks ({} converged) in {:.1f} s with {} at a time: {:.3f} tasks/s", files.size(), converged,
+                   wall, jobs, static_cast<double>(files.size()) / wall);
+    }
+    if (std::find(codes.begin(), codes.end(), exit_code::kInterrupted) != codes.end()) return exit_code::kInterrupted;
+    // Worst first: bad input, then internal error, then not converged.
+    for (int c : {exit_code::kBadInput, exit_code::kInternalError, exit_code::kNotConverged})
+      if (std::find(codes.begin(), codes.end(), c) != codes.end()) return c;
+    return exit_code::kSuccess;
   };
 }
 

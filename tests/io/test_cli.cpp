@@ -276,4 +276,74 @@ TEST_F(Cli, SetOverrideError) {
   EXPECT_TRUE(contains(r.output, "horizon.dt")) << r.output;
 }
 
+// A short spider task writing into `out` (a few iterations: these tests check plumbing, not
+// convergence).
+std::string short_task(const std::string& name, const std::string& out) {
+  return fmt::format(R"(schema_version: 1
+name: {}
+robot:
+  urdf: {}/robots/spider.urdf
+horizon: {{duration: 0.2, dt: 0.01}}
+contacts:
+  links: [FL_foot, FR_foot, RL_foot, RR_foot]
+objectives:
+  - {{type: torque, weight: 1.0e-3}}
+solver: {{max_iterations: 2, continuation_stages: 1, device: cpu}}
+output: {{directory: {}}}
+)",
+                     name, kSource, out);
+}
+
+TEST_F(Cli, CudaAskedForWithoutGpuIsBadInput) {
+  const std::string task = write("t.yaml", short_task("t", (dir_ / "out").string()));
+  const Result r = trajopt({"run", task, "--device", "cuda"});
+  if (contains(r.output, "on the cuda backend")) GTEST_SKIP() << "a usable GPU is present: the CUDA backend ran";
+  EXPECT_EQ(r.rc, 2) << r.output;
+  EXPECT_TRUE(contains(r.output, "cuda was asked for")) << r.output;
+  EXPECT_FALSE(fs::exists(dir_ / "out" / "result.json")) << "nothing is solved when the device cannot be honoured";
+}
+
+TEST_F(Cli, AutoDeviceSaysWhichBackendAndWhy) {
+  const std::string task = write("t.yaml", short_task("t", (dir_ / "out").string()));
+  const Result r = trajopt({"run", task, "--device", "auto"});
+  EXPECT_TRUE(r.rc == 0 || r.rc == 3) << r.output;
+  EXPECT_TRUE(contains(r.output, "device auto: using the CPU (") || contains(r.output, "device auto: using the GPU (")) << r.output;
+  EXPECT_TRUE(fs::is_regular_file(dir_ / "out" / "result.json"));
+}
+
+TEST_F(Cli, BatchOfTasksRunsConcurrentlyAndKeepsGoingPastABadOne) {
+  fs::create_directories(dir_ / "tasks");
+  for (const char* name : {"a", "b", "c"})
+    write(std::string("tasks/") + name + ".yaml", short_task(name, (dir_ / "out" / name).string()));
+  std::string bad = short_task("d", (dir_ / "out" / "d").string());
+  bad.replace(bad.find("spider.urdf"), 11, "no_such.urdf");
+  write("tasks/d_bad.yaml", bad);
+  const Result r = trajopt({"run", (dir_ / "tasks").string(), "--jobs", "2"});
+  EXPECT_EQ(r.rc, 2) << "the worst exit code of the batch (a bad task): " << r.output;
+  EXPECT_TRUE(contains(r.output, "no_such.urdf")) << r.output;
+  EXPECT_TRUE(contains(r.output, "batch: 4 tasks")) << r.output;
+  for (const char* name : {"a", "b", "c"}) {
+    EXPECT_TRUE(fs::is_regular_file(dir_ / "out" / name / "result.json")) << name;
+    EXPECT_TRUE(fs::is_regular_file(dir_ / "out" / name / "trajectory.csv")) << name;
+  }
+}
+
+TEST_F(Cli, BatchMatchesSingleRuns) {
+  // Solving tasks side by side must not change any of them: same objective as alone.
+  const std::string a = write("a.yaml", short_task("a", (dir_ / "alone").string()));
+  const Result alone = trajopt({"run", a});
+  ASSERT_TRUE(alone.rc == 0 || alone.rc == 3) << alone.output;
+  write("b.yaml", short_task("b", (dir_ / "batch_b").string()));
+  write("c.yaml", short_task("c", (dir_ / "batch_c").string()));
+  const std::string a2 = write("a2.yaml", short_task("a", (dir_ / "batch_a").string()));
+  const Result batch = trajopt({"run", a2, (dir_ / "b.yaml").string(), (dir_ / "c.yaml").string(), "--jobs", "3"});
+  ASSERT_TRUE(batch.rc == 0 || batch.rc == 3) << batch.output;
+  const auto objective = [](const fs::path& dir) {
+    std::ifstream in(dir / "result.json");
+    const nlohmann::json j = nlohmann::json::parse(in);
+    return j.at("solver").at("objective").get<double>();
+  };
+  EXPECT_NEAR(objective(dir_ / "batch_a"), objective(dir_ / "alone"), 1e-9 * std::abs(objective(dir_ / "alone")));
+}
+
 }  // namespace

@@ -1,0 +1,62 @@
+#!/usr/bin/env bash
+# The GPU machine's measurements, in one go (docs/performance.md records what it prints):
+#   1. the GPU test suite (CPU/GPU agreement),
+#   2. the card's FP64 rate and bandwidth (gpu_roofline) and the BCR alone (gpu_bcr_bench),
+#   3. `trajopt bench` of the 18-DOF spider and the 35-DOF humanoid at 400, 1000, 4000 and 10000
+#      frames on the CPU backend (1, 2 and all cores) and on the CUDA backend, side by side,
+#   4. batch throughput: N variants of a shortened spider walk solved in one process on the GPU,
+#      against one of them alone.
+#
+#   scripts/gpu_benchmarks.sh BIN_DIR OUT_DIR [quick]
+# BIN_DIR holds trajopt, gpu_tests, gpu_roofline and gpu_bcr_bench (e.g. a device bundle's bin/).
+# 'quick' skips the 1- and 2-thread CPU runs and uses 16 batch variants instead of 64.
+set -uo pipefail
+BIN=${1:?usage: gpu_benchmarks.sh BIN_DIR OUT_DIR [quick]}
+OUT=${2:?usage: gpu_benchmarks.sh BIN_DIR OUT_DIR [quick]}
+QUICK=${3:-}
+REPO=$(cd -- "$(dirname -- "${BASH_SOURCE[0]}")/.." && pwd -P)
+mkdir -p "$OUT"
+export TRAJOPT_SOURCE_DIR=$REPO
+cd "$REPO"
+say() { printf '\n==> %s\n' "$*"; }
+CORES=$(nproc)
+
+say "GPU tests"
+timeout 150 "$BIN/gpu_tests" 2>&1 | tail -60 | tee "$OUT/gpu_tests.txt"
+
+say "roofline and BCR"
+"$BIN/gpu_roofline" --json "$OUT/roofline.json" 2>&1 | tee "$OUT/roofline.txt"
+[[ -x $BIN/gpu_bcr_bench ]] && "$BIN/gpu_bcr_bench" 2>&1 | tee "$OUT/bcr_bench.txt"
+
+say "trajopt bench: CPU ($CORES cores) against the GPU"
+THREADS=(--threads "$CORES")
+[[ $QUICK == quick ]] || THREADS=(--threads 1 --threads 2 --threads "$CORES")
+for task in spider_walk humanoid_walk; do
+  "$BIN/trajopt" -q bench "configs/$task.yaml" --device cuda --device cpu --frames 400 --frames 1000 --frames 4000 \
+    --frames 10000 "${THREADS[@]}" --iterations 2 --no-sparse --json "$OUT/bench_$task.json" 2>&1 | tee "$OUT/bench_$task.txt"
+done
+
+say "batch throughput on the GPU"
+N=64
+[[ $QUICK == quick ]] && N=16
+work=$(mktemp -d)
+for ((k = 0; k < N; ++k)); do
+  speed=$(awk -v k="$k" -v n="$N" 'BEGIN { printf "%.4f", 0.3 + 0.4 * k / (n - 1) }')
+  sed -e "s/^name: .*/name: spider_v$k/" -e "s/velocity: \[0.5, 0, 0\]/velocity: [$speed, 0, 0]/" \
+      -e "s#urdf: ../robots/#urdf: $REPO/robots/#" configs/spider_walk.yaml > "$work/v$k.yaml"
+  printf 'output: {directory: %s/out/v%d}\n' "$work" "$k" >> "$work/v$k.yaml"
+done
+common=(--set horizon.duration=2.0 --device cuda)
+elapsed() { awk -v a="$1" -v b="$(date +%s.%N)" 'BEGIN { printf "%.2f", b - a }'; }
+start=$(date +%s.%N)
+"$BIN/trajopt" -q run "$work/v0.yaml" "${common[@]}" > /dev/null 2>&1
+one=$(elapsed "$start")
+for jobs in 4 16; do
+  rm -rf "$work/out"
+  start=$(date +%s.%N)
+  "$BIN/trajopt" run "$work" "${common[@]}" --jobs "$jobs" 2>&1 | grep -E "batch:|error" | tee -a "$OUT/batch.txt"
+  t=$(elapsed "$start")
+  echo "batch of $N with --jobs $jobs: $t s; one alone: $one s; $N x one / batch: $(awk -v n="$N" -v o="$one" -v t="$t" 'BEGIN { printf "%.1f", n * o / t }')" | tee -a "$OUT/batch.txt"
+done
+rm -rf "$work"
+say "done"

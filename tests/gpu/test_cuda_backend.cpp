@@ -1,0 +1,155 @@
+// The CUDA backend against the CPU backend through the interface the SQP driver uses: for every
+// shipped task of the project's own robots, the first five SQP iterates agree to 1e-9 relative;
+// and solved to convergence at a shortened horizon, both reach the same objective (1e-6
+// relative) with the same footfall pattern. Skips without a GPU.
+#include <gtest/gtest.h>
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "core/optim/continuation.hpp"
+#include "core/optim/cpu_backend.hpp"
+#include "core/optim/problem_builder.hpp"
+#include "core/optim/sqp_solver.hpp"
+#include "core/trajectory/trajectory.hpp"
+#include "gpu/device_info.hpp"
+#include "gpu/optim/cuda_backend.hpp"
+#include "io/task_setup.hpp"
+#include "test_support.hpp"
+
+namespace trajopt {
+namespace {
+
+#define SKIP_WITHOUT_GPU()                                                               \
+  do {                                                                                   \
+    std::string why;                                                                     \
+    if (gpu::list_devices(&why).empty()) GTEST_SKIP() << "no CUDA device (" << why << ")"; \
+  } while (0)
+
+// The shipped configs whose robot is part of this project (ur5_reach needs ../shared).
+std::vector<std::string> own_configs() {
+  std::vector<std::string> out;
+  for (const auto& e : std::filesystem::directory_iterator(testing::source_dir() + "/configs")) {
+    if (e.path().extension() != ".yaml") continue;
+    std::ifstream f(e.path());
+    std::stringstream text;
+    text << f.rdbuf();
+    if (text.str().find("shared/robots") != std::string::npos) continue;
+    out.push_back(e.path().stem().string());
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+struct Case {
+  std::unique_ptr<TaskSetup> setup;
+  std::unique_ptr<TrajectoryProblem> problem;
+};
+
+Case make_case(const std::string& config, const std::vector<std::string>& overrides = {}) {
+  Case c;
+  c.setup = std::make_unique<TaskSetup>(load_task_setup(testing::source_dir() + "/configs/" + config + ".yaml", overrides, {}));
+  ProblemInputs in;
+  in.task = &c.setup->task;
+  in.dynamics = c.setup->dynamics_model();
+  in.x_initial = c.setup->x_initial;
+  in.x_final = c.setup->x_final;
+  c.problem = std::make_unique<TrajectoryProblem>(build_problem(in));
+  return c;
+}
+
+SqpOptions options_of(const Case& c, int iterations) {
+  SqpOptions o;
+  o.max_iterations = iterations;
+  o.tol_constraint = c.setup->task.solver.tol_constraint;
+  o.tol_stationarity = c.setup->task.solver.tol_stationarity;
+  o.tol_relative_decrease = c.setup->task.solver.tol_relative_decrease;
+  o.initial_damping = c.setup->task.solver.initial_damping;
+  o.body_weight = c.problem->body_weight();
+  return o;
+}
+
+double relative(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+  return (a - b).cwiseAbs().maxCoeff() / std::max(1e-300, b.cwiseAbs().maxCoeff());
+}
+
+class CudaBackendTest : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(CudaBackendTest, FirstFiveIteratesMatchTheCpu) {
+  SKIP_WITHOUT_GPU();
+  Case c = make_case(GetParam());
+  std::vector<Eigen::MatrixXd> iterates[2];
+  for (int b = 0; b < 2; ++b) {
+    std::unique_ptr<SolverBackend> backend;
+    if (b == 0)
+      backend = std::make_unique<CpuBackend>(*c.problem);
+    else
+      backend = std::make_unique<gpu::CudaBackend>(*c.problem);
+    SqpCallbacks cb;
+    cb.on_iteration = [&](const IterationRecord&) { iterates[b].push_back(backend->iterate()); };
+    const SqpResult r = solve_sqp(*backend, options_of(c, 5), cb);
+    EXPECT_NE(r.status, SqpStatus::Failed) << backend->name() << ": " << r.message;
+  }
+  ASSERT_EQ(iterates[0].size(), iterates[1].size()) << "both backends accept the same number of steps";
+  ASSERT_FALSE(iterates[0].empty());
+  for (size_t k = 0; k < iterates[0].size(); ++k) {
+    const double e = relative(iterates[1][k], iterates[0][k]);
+    std::printf("%s iterate %zu: GPU vs CPU relative difference %.2e\n", GetParam().c_str(), k + 1, e);
+    EXPECT_LE(e, 1e-9) << GetParam() << " iterate " << k + 1;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Configs, CudaBackendTest, ::testing::ValuesIn(own_configs()),
+                         [](const ::testing::TestParamInfo<std::string>& param_info) { return param_info.param; });
+
+// Converged at 1 s of horizon: the same objective and the same loaded contacts, frame by frame,
+// except where a force is near the threshold (within a factor 2 of 5% of the body weight).
+class CudaBackendConverged : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(CudaBackendConverged, SameObjectiveAndFootfalls) {
+  SKIP_WITHOUT_GPU();
+  Case c = make_case(GetParam(), {"horizon.duration=1.0"});
+  const double weight = c.problem->body_weight();
+  double objective[2];
+  std::vector<double> normal[2];
+  for (int b = 0; b < 2; ++b) {
+    std::unique_ptr<SolverBackend> backend;
+    if (b == 0)
+      backend = std::make_unique<CpuBackend>(*c.problem);
+    else
+      backend = std::make_unique<gpu::CudaBackend>(*c.problem);
+    ContinuationOptions co;
+    co.stages = c.setup->task.solver.continuation_stages;
+    co.factor = c.setup->task.solver.continuation_factor;
+    const ContinuationResult r = solve_with_continuation(*c.problem, *backend, options_of(c, 100), co, {}, {});
+    objective[b] = r.final.f;
+    const Trajectory t = make_trajectory(c.problem->dynamics, c.problem->spline.evaluate(backend->iterate()));
+    for (const Eigen::Vector3d& f : t.contact_force) normal[b].push_back(f.z());
+    std::printf("%s on %s: %s after %d iterations, objective %.10e\n", GetParam().c_str(), backend->name().c_str(),
+                to_string(r.final.status), r.total_iterations, 2.0 * r.final.f);
+  }
+  EXPECT_NEAR(objective[1], objective[0], 1e-6 * std::abs(objective[0]));
+  ASSERT_EQ(normal[0].size(), normal[1].size());
+  const double threshold = 0.05 * weight;
+  int compared = 0, differ = 0;
+  for (size_t k = 0; k < normal[0].size(); ++k) {
+    const double a = normal[0][k], g = normal[1][k];
+    if ((a > 0.5 * threshold && a < 2.0 * threshold) || (g > 0.5 * threshold && g < 2.0 * threshold)) continue;
+    ++compared;
+    differ += (a > threshold) != (g > threshold);
+  }
+  EXPECT_EQ(differ, 0) << differ << " of " << compared << " (frame, contact) pairs loaded on one backend only";
+}
+
+INSTANTIATE_TEST_SUITE_P(Configs, CudaBackendConverged, ::testing::Values("spider_walk", "hexapod_walk"),
+                         [](const ::testing::TestParamInfo<std::string>& param_info) { return param_info.param; });
+
+}  // namespace
+}  // namespace trajopt
