@@ -1,7 +1,7 @@
 #pragma once
 // The one place that turns a device choice into a SolverBackend: the CPU backend, or the CUDA
 // backend when this build has it, a supported device is present, the task fits in its memory
-// and uses only what the CUDA backend implements. `auto` falls back to the CPU and says why in
+// and the CUDA backend can be set up on it. `auto` falls back to the CPU and says why in
 // the log; `cuda` asked for explicitly fails with InputError (exit code 2) instead.
 #include <memory>
 #include <string>

@@ -69,9 +69,11 @@ std::size_t estimated_device_bytes(const TrajectoryProblem& p) {
                                 + (5 * n + 1) * (5 * n + 1) + m * (5 * n + 1)  // the assembly's Gram matrices
                                 + 12 * K + 6 * n + n;      // kinematics, X
   const std::size_t kkt = (2 * D) * B * B;
+  // Self-collision's per-frame cross maps Psi (36 doubles per link pair).
+  const std::size_t self = p.dynamics.self_collision.enabled ? F * p.dynamics.self_link_pairs.size() * 36 : 0;
   // K, the BCR's copy and its reduced levels (a geometric series: about one more copy), and the
   // factors and products of one level.
-  return 8 * (F * per_frame + 4 * kkt);
+  return 8 * (F * per_frame + 4 * kkt + self);
 }
 
 struct CudaBackend::Impl {

@@ -21,8 +21,8 @@ std::size_t estimated_device_bytes(const TrajectoryProblem& problem);
 
 class CudaBackend final : public SolverBackend {
  public:
-  // Throws std::invalid_argument for a problem the backend does not support (self-collision) and
-  // std::runtime_error for CUDA errors, before the solve starts.
+  // Throws std::invalid_argument for a problem the backend cannot take and std::runtime_error
+  // for CUDA errors (too little shared memory for the robot, say), before the solve starts.
   explicit CudaBackend(const TrajectoryProblem& problem, int device = 0);
   ~CudaBackend() override;
   CudaBackend(const CudaBackend&) = delete;
