@@ -4,7 +4,10 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <algorithm>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -32,6 +35,21 @@ inline std::vector<RobotCase> own_robots() {
   std::vector<RobotCase> out;
   for (const char* n : {"spider", "quadruped", "biped", "hexapod", "humanoid"})
     out.push_back({n, source_dir() + "/robots/" + n + ".urdf", false});
+  return out;
+}
+
+// The stems of the shipped configs/*.yaml whose robot is part of this project (not ../shared).
+inline std::vector<std::string> own_configs() {
+  std::vector<std::string> out;
+  for (const auto& e : std::filesystem::directory_iterator(source_dir() + "/configs")) {
+    if (e.path().extension() != ".yaml") continue;
+    std::ifstream f(e.path());
+    std::stringstream text;
+    text << f.rdbuf();
+    if (text.str().find("shared/robots") != std::string::npos) continue;
+    out.push_back(e.path().stem().string());
+  }
+  std::sort(out.begin(), out.end());
   return out;
 }
 

@@ -38,20 +38,7 @@ namespace {
 
 constexpr double kTol = 1e-12;
 
-// The shipped configs whose robot is part of this project (ur5_reach needs ../shared).
-std::vector<std::string> own_configs() {
-  std::vector<std::string> out;
-  for (const auto& e : std::filesystem::directory_iterator(testing::source_dir() + "/configs")) {
-    if (e.path().extension() != ".yaml") continue;
-    std::ifstream f(e.path());
-    std::stringstream text;
-    text << f.rdbuf();
-    if (text.str().find("shared/robots") != std::string::npos) continue;
-    out.push_back(e.path().stem().string());
-  }
-  std::sort(out.begin(), out.end());
-  return out;
-}
+using testing::own_configs;
 
 // A problem and what it points at (kept alive and unmoved), at a perturbed iterate C.
 struct Case {

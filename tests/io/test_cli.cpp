@@ -14,6 +14,8 @@
 #include <utility>
 #include <vector>
 
+#include "cli_support.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -21,44 +23,11 @@ namespace fs = std::filesystem;
 const std::string kExe = TRAJOPT_TRAJOPT_EXE;
 const std::string kSource = TRAJOPT_SOURCE_DIR;
 
-struct Result {
-  int rc = -1;         // the exit status, or -1 when the program did not exit normally
-  std::string output;  // what it printed (stdout, and stderr unless asked otherwise)
-};
+using Result = trajopt::testing::CliResult;
 
-// Single-quotes `s` for /bin/sh.
-std::string quoted(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) {
-    if (c == '\'')
-      out += "'\\''";
-    else
-      out += c;
-  }
-  return out + "'";
-}
-
-// Runs the trajopt executable with `args` (each quoted), capturing stdout and, unless
-// `with_stderr` is false (then it is discarded), stderr.
+// Runs the trajopt executable with `args`; stdout only when `with_stderr` is false.
 Result trajopt(const std::vector<std::string>& args, bool with_stderr = true) {
-  std::string cmd = quoted(kExe);
-  for (const std::string& a : args) {
-    cmd += ' ';
-    cmd += quoted(a);  // (not " " + quoted(a): GCC 12 warns falsely about that, -Wrestrict)
-  }
-  cmd += with_stderr ? " 2>&1" : " 2>/dev/null";
-  Result r;
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (pipe == nullptr) {
-    ADD_FAILURE() << "popen failed for: " << cmd;
-    return r;
-  }
-  std::array<char, 4096> buf{};
-  std::size_t n = 0;
-  while ((n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0) r.output.append(buf.data(), n);
-  const int status = pclose(pipe);
-  if (status != -1 && WIFEXITED(status)) r.rc = WEXITSTATUS(status);
-  return r;
+  return trajopt::testing::run_program(kExe, args, with_stderr);
 }
 
 bool contains(const std::string& haystack, const std::string& needle) {
@@ -213,8 +182,8 @@ TEST_F(Cli, ValidateDefaultTask) {
 
 TEST_F(Cli, ValidateFromAnotherDirectory) {
   // Relative paths in a task are relative to the task file, not to the working directory.
-  const std::string cmd = fmt::format("cd {} && {} validate {} >/dev/null 2>&1", quoted(dir_.string()), quoted(kExe),
-                                      quoted(kSource + "/configs/default.yaml"));
+  const std::string cmd = fmt::format("cd {} && {} validate {} >/dev/null 2>&1", trajopt::testing::shell_quoted(dir_.string()), trajopt::testing::shell_quoted(kExe),
+                                      trajopt::testing::shell_quoted(kSource + "/configs/default.yaml"));
   const int status = std::system(cmd.c_str());
   ASSERT_TRUE(WIFEXITED(status));
   EXPECT_EQ(WEXITSTATUS(status), 0);

@@ -19,6 +19,8 @@
 #include "io/report_writer.hpp"
 #include "io/result_setup.hpp"
 
+#include "cli_support.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -27,39 +29,11 @@ using nlohmann::json;
 const std::string kExe = TRAJOPT_TRAJOPT_EXE;
 const std::string kSource = TRAJOPT_SOURCE_DIR;
 
-struct Result {
-  int rc = -1;
-  std::string output;
-};
+using Result = trajopt::testing::CliResult;
 
-std::string quoted(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) {
-    if (c == '\'')
-      out += "'\\''";
-    else
-      out += c;
-  }
-  return out + "'";
-}
-
-// Runs trajopt with `args`; stdout only when `with_stderr` is false (for JSON).
+// Runs the trajopt executable with `args`; stdout only when `with_stderr` is false.
 Result trajopt(const std::vector<std::string>& args, bool with_stderr = true) {
-  std::string cmd = quoted(kExe);
-  for (const std::string& a : args) {
-    cmd += ' ';
-    cmd += quoted(a);
-  }
-  cmd += with_stderr ? " 2>&1" : " 2>/dev/null";
-  Result r;
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (pipe == nullptr) return r;
-  std::array<char, 4096> buf{};
-  std::size_t n = 0;
-  while ((n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0) r.output.append(buf.data(), n);
-  const int status = pclose(pipe);
-  if (status != -1 && WIFEXITED(status)) r.rc = WEXITSTATUS(status);
-  return r;
+  return trajopt::testing::run_program(kExe, args, with_stderr);
 }
 
 bool contains(const std::string& s, const std::string& needle) { return s.find(needle) != std::string::npos; }

@@ -15,6 +15,8 @@
 
 #include "io/render/png_io.hpp"
 
+#include "cli_support.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -22,38 +24,11 @@ namespace fs = std::filesystem;
 const std::string kExe = TRAJOPT_TRAJOPT_EXE;
 const std::string kSource = TRAJOPT_SOURCE_DIR;
 
-struct Result {
-  int rc = -1;
-  std::string output;
-};
+using Result = trajopt::testing::CliResult;
 
-std::string quoted(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) {
-    if (c == '\'')
-      out += "'\\''";
-    else
-      out += c;
-  }
-  return out + "'";
-}
-
-Result trajopt(const std::vector<std::string>& args) {
-  std::string cmd = quoted(kExe);
-  for (const std::string& a : args) {
-    cmd += ' ';
-    cmd += quoted(a);
-  }
-  cmd += " 2>&1";
-  Result r;
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (pipe == nullptr) return r;
-  std::array<char, 4096> buf{};
-  std::size_t n = 0;
-  while ((n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0) r.output.append(buf.data(), n);
-  const int status = pclose(pipe);
-  if (status != -1 && WIFEXITED(status)) r.rc = WEXITSTATUS(status);
-  return r;
+// Runs the trajopt executable with `args`; stdout only when `with_stderr` is false.
+Result trajopt(const std::vector<std::string>& args, bool with_stderr = true) {
+  return trajopt::testing::run_program(kExe, args, with_stderr);
 }
 
 std::vector<std::string> frames_in(const fs::path& dir) {
