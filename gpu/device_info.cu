@@ -2,6 +2,8 @@
 
 #include "gpu/device_info.hpp"
 
+#include <string>
+
 namespace trajopt::gpu {
 
 std::vector<DeviceInfo> list_devices(std::string* why_none) {
@@ -9,7 +11,14 @@ std::vector<DeviceInfo> list_devices(std::string* why_none) {
   int count = 0;
   const cudaError_t err = cudaGetDeviceCount(&count);
   if (err != cudaSuccess) {
-    if (why_none) *why_none = cudaGetErrorString(err);
+    if (why_none) {
+      // The runtime's wording ("CUDA driver version is insufficient for CUDA runtime version") is
+      // what it says when there is no driver at all, too: say that first.
+      const char* what = err == cudaErrorInsufficientDriver ? "no NVIDIA driver, or one too old for this build's CUDA runtime"
+                         : err == cudaErrorNoDevice         ? "no CUDA device"
+                                                            : "CUDA is not usable";
+      *why_none = std::string(what) + " (" + cudaGetErrorString(err) + ")";
+    }
     cudaGetLastError();  // clear the sticky error so later calls start clean
     return out;
   }
