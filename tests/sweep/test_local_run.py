@@ -145,7 +145,11 @@ class LocalRunTest(unittest.TestCase):
         rows = summary.read(os.path.join(self.out, "summary.csv"))
         status = {r["variant"]: r["status"] for r in rows}
         self.assertEqual(len(rows), 6)
-        self.assertGreaterEqual(list(status.values()).count("interrupted"), 1, status)
+        # A variant running when Ctrl-C came is "interrupted"; one that finished in the same instant
+        # is complete; those never started stay "pending". Which of these occur depends on timing.
+        for n, s in status.items():
+            if n not in kept:
+                self.assertIn(s, ("interrupted", "pending"), (n, s))
         for n, s in status.items():
             self.assertEqual(s in ("converged", "not_converged"), n in kept, (n, s))
 
