@@ -115,6 +115,8 @@ Runner add_bench(CLI::App& app) {
     std::vector<std::string> horizons;  // --set overrides, one per measured size
     for (double d : opt->durations) horizons.push_back(fmt::format("horizon.duration={}", d));
     if (horizons.empty() && opt->frames.empty()) horizons.emplace_back();
+    // The task's dt fixes the duration of F frames.
+    const double dt = opt->frames.empty() ? 0.0 : load_task_setup(opt->task, opt->overrides, opt->package_path).task.horizon.dt;
     for (const std::string& device_name : opt->devices) {
       const Device device = parse_device(device_name);
       for (size_t h = 0; h < horizons.size() + opt->frames.size(); ++h) {
@@ -122,17 +124,11 @@ Runner add_bench(CLI::App& app) {
         if (h < horizons.size()) {
           if (!horizons[h].empty()) ov.push_back(horizons[h]);
         } else {
-          // The task's dt, read once without the override, fixes the duration of F frames.
-          const TaskSetup probe = load_task_setup(opt->task, opt->overrides, opt->package_path);
           const int F = opt->frames[h - horizons.size()];
-          ov.push_back(fmt::format("horizon.duration={:.10g}", (F - 1) * probe.task.horizon.dt));
+          ov.push_back(fmt::format("horizon.duration={:.10g}", (F - 1) * dt));
         }
         const TaskSetup setup = load_task_setup(opt->task, ov, opt->package_path);
-        ProblemInputs in;
-        in.task = &setup.task;
-        in.dynamics = setup.dynamics_model();
-        in.x_initial = setup.x_initial;
-        in.x_final = setup.x_final;
+        const ProblemInputs in = setup.problem_inputs();
         const std::vector<int> thread_counts = device == Device::Cpu ? opt->threads : std::vector<int>{0};
         for (int th : thread_counts) {
           TrajectoryProblem p = build_problem(in);

@@ -68,11 +68,7 @@ int run_one(const std::string& path, const RunContext& rc) {
   const Device requested = rc.device.empty() ? setup.task.solver.device : parse_device(rc.device);
   const std::string prefix = rc.batch ? setup.task.name + ": " : std::string();
 
-  ProblemInputs in;
-  in.task = &setup.task;
-  in.dynamics = setup.dynamics_model();
-  in.x_initial = setup.x_initial;
-  in.x_final = setup.x_final;
+  ProblemInputs in = setup.problem_inputs();
   if (!setup.task.solver.warm_start.empty())
     in.warm_start_frames = read_result_configurations(setup.task.solver.warm_start, setup.model).X;
   TrajectoryProblem problem = build_problem(in);

@@ -30,6 +30,15 @@ Eigen::VectorXd pose_configuration(const RobotModel& model, const PoseSpec& pose
   return configuration(model, pose.root_position, pose.root_rpy, joints);
 }
 
+ProblemInputs TaskSetup::problem_inputs() const {
+  ProblemInputs in;
+  in.task = &task;
+  in.dynamics = dynamics_model();
+  in.x_initial = x_initial;
+  in.x_final = x_final;
+  return in;
+}
+
 DynamicsModel TaskSetup::dynamics_model() const {
   DynamicsModel dm;
   dm.robot = &model;

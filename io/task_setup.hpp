@@ -8,6 +8,7 @@
 #include "core/dynamics/contact_spheres.hpp"
 #include "core/dynamics/dynamics_model.hpp"
 #include "core/model/robot_model.hpp"
+#include "core/optim/problem_builder.hpp"
 #include "core/task/task.hpp"
 
 namespace trajopt {
@@ -22,6 +23,9 @@ struct TaskSetup {
 
   // The dynamics inputs of this task (points at `model`: keep the setup alive and unmoved).
   [[nodiscard]] DynamicsModel dynamics_model() const;
+  // What build_problem needs for this task (points at `task` and `model` likewise); no warm
+  // start: the caller reads one (io/result_reader.hpp) when the task names it.
+  [[nodiscard]] ProblemInputs problem_inputs() const;
 };
 
 // Reads and validates the task (overrides as `key.path=value`), loads its robot with the task's

@@ -40,6 +40,16 @@ class ResidualTerm {
                         bool derivatives) const = 0;
   // The term as plain data (type, weight, parameters), for backends that evaluate it themselves.
   [[nodiscard]] virtual TermSpec spec() const = 0;
+
+ protected:
+  // The part of spec() every term shares: its type, weight and rows().
+  [[nodiscard]] TermSpec base_spec(TermType type, double weight) const {
+    TermSpec t;
+    t.type = type;
+    t.weight = weight;
+    t.rows = rows();
+    return t;
+  }
 };
 
 using TermList = std::vector<std::unique_ptr<ResidualTerm>>;

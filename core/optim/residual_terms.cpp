@@ -28,11 +28,7 @@ class TorqueTerm final : public ResidualTerm {
   }
 
   TermSpec spec() const override {
-    TermSpec t;
-    t.type = TermType::Torque;
-    t.weight = w_;
-    t.rows = rows_;
-    return t;
+    return base_spec(TermType::Torque, w_);
   }
 
  private:
@@ -70,10 +66,7 @@ class TorqueLimitTerm final : public ResidualTerm {
   }
 
   TermSpec spec() const override {
-    TermSpec t;
-    t.type = TermType::TorqueLimit;
-    t.weight = w_;
-    t.rows = rows_;
+    TermSpec t = base_spec(TermType::TorqueLimit, w_);
     t.num_root = nr_;
     t.effort = effort_;
     return t;
@@ -101,11 +94,7 @@ class RootWrenchTerm final : public ResidualTerm {
   }
 
   TermSpec spec() const override {
-    TermSpec t;
-    t.type = TermType::RootWrench;
-    t.weight = w_;
-    t.rows = 6;
-    return t;
+    return base_spec(TermType::RootWrench, w_);
   }
 
  private:
@@ -152,10 +141,7 @@ class RootVelocityTerm final : public ResidualTerm {
   }
 
   TermSpec spec() const override {
-    TermSpec t;
-    t.type = TermType::RootVelocity;
-    t.weight = w_;
-    t.rows = rows();
+    TermSpec t = base_spec(TermType::RootVelocity, w_);
     t.velocity = v_;
     t.has_yaw_rate = has_rate_;
     t.yaw_rate = rate_;
@@ -216,10 +202,7 @@ class ComVelocityTerm final : public ResidualTerm {
   }
 
   TermSpec spec() const override {
-    TermSpec t;
-    t.type = TermType::ComVelocity;
-    t.weight = w_;
-    t.rows = 3;
+    TermSpec t = base_spec(TermType::ComVelocity, w_);
     t.velocity = v_;
     return t;
   }
@@ -245,10 +228,7 @@ class RootHeightTerm final : public ResidualTerm {
   }
 
   TermSpec spec() const override {
-    TermSpec t;
-    t.type = TermType::RootHeight;
-    t.weight = w_;
-    t.rows = 1;
+    TermSpec t = base_spec(TermType::RootHeight, w_);
     t.height = h_;
     return t;
   }
@@ -273,11 +253,7 @@ class UprightTerm final : public ResidualTerm {
   }
 
   TermSpec spec() const override {
-    TermSpec t;
-    t.type = TermType::Upright;
-    t.weight = w_;
-    t.rows = 2;
-    return t;
+    return base_spec(TermType::Upright, w_);
   }
 
  private:
@@ -303,10 +279,7 @@ class HeadingTerm final : public ResidualTerm {
   }
 
   TermSpec spec() const override {
-    TermSpec t;
-    t.type = TermType::Heading;
-    t.weight = w_;
-    t.rows = 2;
+    TermSpec t = base_spec(TermType::Heading, w_);
     t.yaw = yaw_;
     t.has_yaw_rate = has_rate_;
     t.yaw_rate = rate_;
@@ -345,10 +318,7 @@ class FrameTargetTerm final : public ResidualTerm {
   }
 
   TermSpec spec() const override {
-    TermSpec t;
-    t.type = TermType::FrameTarget;
-    t.weight = w_;
-    t.rows = 3;
+    TermSpec t = base_spec(TermType::FrameTarget, w_);
     t.frame = frame_;
     t.frames = frames_;
     t.targets = targets_;
@@ -384,10 +354,7 @@ class NominalPoseTerm final : public ResidualTerm {
   }
 
   TermSpec spec() const override {
-    TermSpec t;
-    t.type = TermType::NominalPose;
-    t.weight = w_;
-    t.rows = rows();
+    TermSpec t = base_spec(TermType::NominalPose, w_);
     t.q_nominal = q_;
     return t;
   }
@@ -415,11 +382,7 @@ class SmoothnessTerm final : public ResidualTerm {
   }
 
   TermSpec spec() const override {
-    TermSpec t;
-    t.type = TermType::Smoothness;
-    t.weight = w_;
-    t.rows = rows_;
-    return t;
+    return base_spec(TermType::Smoothness, w_);
   }
 
  private:

@@ -43,12 +43,7 @@ struct Case {
 Case make_case(const std::string& config, const std::vector<std::string>& overrides = {}) {
   Case c;
   c.setup = std::make_unique<TaskSetup>(load_task_setup(testing::source_dir() + "/configs/" + config + ".yaml", overrides, {}));
-  ProblemInputs in;
-  in.task = &c.setup->task;
-  in.dynamics = c.setup->dynamics_model();
-  in.x_initial = c.setup->x_initial;
-  in.x_final = c.setup->x_final;
-  c.problem = std::make_unique<TrajectoryProblem>(build_problem(in));
+  c.problem = std::make_unique<TrajectoryProblem>(build_problem(c.setup->problem_inputs()));
   return c;
 }
 

@@ -68,12 +68,7 @@ std::unique_ptr<Case> make_case(const std::string& path) {
       }
     s.model.limits[static_cast<size_t>(s.model.num_root() + 1)].effort = 0.0;
   }
-  ProblemInputs in;
-  in.task = &s.task;
-  in.dynamics = s.dynamics_model();
-  in.x_initial = s.x_initial;
-  in.x_final = s.x_final;
-  c->problem = build_problem(in);
+  c->problem = build_problem(s.problem_inputs());
   const TrajectoryProblem& p = c->problem;
   std::mt19937 rng(11);
   std::normal_distribution<double> g(0.0, 0.02);

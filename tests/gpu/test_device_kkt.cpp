@@ -62,12 +62,7 @@ void perturb(Case& c) {
 std::unique_ptr<Case> config_case(const std::string& name) {
   auto c = std::make_unique<Case>();
   c->setup = std::make_unique<TaskSetup>(load_task_setup(testing::source_dir() + "/configs/" + name + ".yaml"));
-  ProblemInputs in;
-  in.task = &c->setup->task;
-  in.dynamics = c->setup->dynamics_model();
-  in.x_initial = c->setup->x_initial;
-  in.x_final = c->setup->x_final;
-  c->problem = build_problem(in);
+  c->problem = build_problem(c->setup->problem_inputs());
   perturb(*c);
   return c;
 }
