@@ -1,7 +1,8 @@
-// `trajopt simulate TASK [--torques FILE.csv | --hold] [--duration S] [--out DIR] [--set k=v]...`:
-// runs the task's robot forward through the discrete dynamics (core/sim/simulator.hpp) from its
-// initial pose at rest, with zero torques, a PD hold of the initial pose or a torque table, and
-// writes trajectory.csv / result.json like `run` does.
+// `trajopt simulate TASK [--torques FILE.csv | --hold] [--start RESULT.json] [--duration S] [--out DIR]
+// [--set k=v]...`: runs the task's robot forward through the discrete dynamics
+// (core/sim/simulator.hpp) from its initial pose at rest (or a result's first two frames), with
+// zero torques, a PD hold of the initial pose or a torque table, and writes trajectory.csv /
+// result.json like `run` does.
 #include <spdlog/spdlog.h>
 
 #include <cmath>
@@ -25,7 +26,7 @@ nlohmann::json vec(const Eigen::VectorXd& v) { return std::vector<double>(v.data
 
 Runner add_simulate(CLI::App& app) {
   struct Options {
-    std::string task, torques, out;
+    std::string task, torques, start, out;
     bool hold = false;
     double duration = 0.0, kp = -1.0, kd = -1.0;
     std::vector<std::string> overrides, package_path;
@@ -38,6 +39,10 @@ Runner add_simulate(CLI::App& app) {
       "trajectory.csv works as it is");
   CLI::Option* hold = app.add_flag("--hold", opt->hold, "Hold the initial pose with PD joint torques");
   torques->excludes(hold);
+  app.add_option("--start", opt->start,
+                 "Start from this result.json's first two frames (its start pose and velocity) instead of the "
+                 "task's initial pose at rest: replaying a result's torques needs its own start")
+      ->check(CLI::ExistingFile);
   app.add_option("--kp", opt->kp, "PD hold stiffness [N m/rad] for every joint (default 10 x total mass)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--kd", opt->kd, "PD hold damping [N m s/rad] for every joint (default 0.5 x total mass)")
@@ -62,6 +67,21 @@ Runner add_simulate(CLI::App& app) {
                                    duration, dt));
     const int frames = static_cast<int>(std::llround(steps)) + 1;
 
+    // The optimizer's first frames are not the task's pose at rest: continuation lifts the start to
+    // contact equilibrium, and frame 1 already carries the spline's start acceleration.
+    Eigen::VectorXd x0 = setup.x_initial, x1 = setup.x_initial;
+    const std::string& start_file = opt->start;
+    if (!start_file.empty()) {
+      const ResultConfigurations ref = read_result_configurations(start_file, model);
+      if (ref.X.cols() < 2) throw InputError(start_file, "", "the result holds fewer than two frames to start from");
+      if (std::abs(ref.dt - dt) > 1e-9 * dt)
+        throw InputError(start_file, "dt",
+                         fmt::format("the result has dt = {} s, the task {} s: its start velocity would be wrong", ref.dt,
+                                     dt));
+      x0 = ref.X.col(0);
+      x1 = ref.X.col(1);
+    }
+
     TorqueSource source;
     std::string mode = "zero";
     if (opt->hold) {
@@ -82,7 +102,7 @@ Runner add_simulate(CLI::App& app) {
     Simulator simulator(dm, source, so);
     Simulation sim;
     try {
-      sim = simulator.run(setup.x_initial, setup.x_initial, frames);
+      sim = simulator.run(x0, x1, frames);
     } catch (const SimulationError& e) {
       spdlog::error("{}: {}", opt->task, e.what());
       return exit_code::kInternalError;
@@ -109,6 +129,7 @@ Runner add_simulate(CLI::App& app) {
         {"dt", dt},
         {"frames", frames},
         {"torques", torques_info},
+        {"start", start_file.empty() ? std::string("task initial pose at rest") : start_file},
         {"tolerance", so.tolerance},
         {"max_iterations", so.max_iterations},
         {"newton",

@@ -3,8 +3,9 @@
 
     scripts/replay_drift.py TASK.yaml RESULT_DIR [--duration 1.0] [--trajopt build/apps/trajopt] [--set K=V]...
 
-Runs `trajopt simulate TASK --torques RESULT_DIR/trajectory.csv` (the optimized joint torques,
-applied open loop from the same start) and prints the largest distance between the simulated and
+Runs `trajopt simulate TASK --torques RESULT_DIR/trajectory.csv --start RESULT_DIR/result.json`
+(the optimized joint torques, applied open loop from the optimized motion's own first two frames:
+its start pose, lifted to contact equilibrium by the solver, and its start velocity) and prints the largest distance between the simulated and
 the optimized root position [m] up to a few times, and overall. Exit code 0; the numbers are the
 result (a measurement, not a test).
 """
@@ -34,7 +35,7 @@ def main():
     optimized = read_root(os.path.join(a.result_dir, "trajectory.csv"))
     with tempfile.TemporaryDirectory() as tmp:
         cmd = [a.trajopt, "-q", "simulate", a.task, "--torques", os.path.join(a.result_dir, "trajectory.csv"),
-               "--duration", str(a.duration), "--out", tmp]
+               "--start", os.path.join(a.result_dir, "result.json"), "--duration", str(a.duration), "--out", tmp]
         for s in a.set:
             cmd += ["--set", s]
         subprocess.run(cmd, check=True)

@@ -1,6 +1,7 @@
 #include "core/sim/simulator.hpp"
 
 #include <Eigen/LU>
+#include <Eigen/Cholesky>
 #include <Eigen/QR>
 #include <algorithm>
 #include <chrono>
@@ -203,8 +204,30 @@ bool Simulator::newton(int i, StepInfo& info, std::string& why) {
       ++info.backtracks;
     }
     if (!accepted) {
-      // With the exact Jacobian the Newton step is a descent direction of |r|^2, so this is a
-      // local minimum of |r|^2 that is not a solution (J singular there).
+      // A nearly singular J (measured on the spider's replay: condition 4e11, from a light
+      // swinging leg and the stiff implicit friction coupling) makes the Newton step huge along
+      // the near-null direction, where no fraction of it decreases |r|^2 within the halvings.
+      // Levenberg-Marquardt steps (J^T J + lambda I) dx = -J^T r are descent directions of
+      // bounded length: grow lambda until one decreases |r|^2 sufficiently.
+      const Eigen::MatrixXd JtJ = J_.transpose() * J_;
+      const Eigen::VectorXd g = J_.transpose() * r_;
+      const double scale = JtJ.diagonal().maxCoeff();
+      for (double lambda = 1e-12 * scale; lambda <= 1e4 * scale && !accepted; lambda *= 10.0) {
+        Eigen::MatrixXd A = JtJ;
+        A.diagonal().array() += lambda;
+        dx_ = A.ldlt().solve(-g);
+        X_.col(2) = x_base_ + dx_;
+        const double rt = residual_at(i, false);
+        if (std::isfinite(rt) && rt * rt <= f0 + 2.0 * kArmijo * g.dot(dx_)) {
+          rn = rt;
+          accepted = true;
+        }
+        ++info.backtracks;
+      }
+    }
+    if (!accepted) {
+      // Neither the Newton step nor a damped one decreases |r|^2: a local minimum of |r|^2
+      // that is not a solution (J^T r = 0 with r != 0).
       X_.col(2) = x_base_;
       std::ostringstream os;
       os << "the line search found no decrease of |residual| = " << rn << " N along the Newton step (after "
@@ -246,6 +269,7 @@ Simulator::StepInfo Simulator::solve_current(int i) {
       const double f = std::pow(4.0, s);
       homotopy_->contact = model_.contact;
       homotopy_->contact.smoothing *= f;
+      homotopy_->contact.friction_smoothing *= f;
       active_ = homotopy_.get();
       ok = newton(i, info, why);
     }

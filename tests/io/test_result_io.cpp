@@ -288,6 +288,34 @@ TEST_F(ResultIo, SimulateCommandWritesAndClosesTheLoop) {
   EXPECT_TRUE(fs::exists(dir_ / "default_out" / "trajectory.csv"));
 }
 
+// --start takes a result's first two frames (pose and velocity): a PD hold continued from frames
+// 10 and 11 of a hold simulation, in motion there, reproduces its frames 12 on; a result of
+// another dt is refused (its start velocity would be wrong).
+TEST_F(ResultIo, SimulateStartsFromAResultsFirstTwoFrames) {
+  const fs::path a = dir_ / "hold", b = dir_ / "continued";
+  CmdResult r = trajopt_cmd({"simulate", task_, "--hold", "--out", a.string()});
+  ASSERT_EQ(r.rc, 0) << r.output;
+  nlohmann::json doc = nlohmann::json::parse(slurp(a / "result.json"));
+  nlohmann::json& frames = doc["frames"];
+  ASSERT_EQ(frames.size(), 61u);
+  frames.erase(frames.begin(), frames.begin() + 10);  // frames 10.. of the hold become 0..
+  const std::string start = write("start.json", doc.dump());
+  r = trajopt_cmd({"simulate", task_, "--hold", "--start", start, "--duration", "0.1", "--out", b.string()});
+  ASSERT_EQ(r.rc, 0) << r.output;
+  const TaskSetup s = load_task_setup(task_);
+  const Eigen::MatrixXd Xa = read_result_configurations((a / "result.json").string(), s.model).X;
+  const Eigen::MatrixXd Xb = read_result_configurations((b / "result.json").string(), s.model).X;
+  ASSERT_EQ(Xb.cols(), 21);
+  EXPECT_GT((Xa.col(11) - Xa.col(10)).cwiseAbs().maxCoeff(), 1e-5) << "the hold is at rest by frame 10: a weak test";
+  EXPECT_LT((Xa.middleCols(10, 21) - Xb).cwiseAbs().maxCoeff(), 1e-8);
+
+  doc["dt"] = 2.0 * doc["dt"].get<double>();
+  const std::string other = write("other_dt.json", doc.dump());
+  r = trajopt_cmd({"simulate", task_, "--hold", "--start", other, "--out", b.string()});
+  EXPECT_EQ(r.rc, 2) << r.output;
+  EXPECT_NE(r.output.find("dt"), std::string::npos) << r.output;
+}
+
 TEST_F(ResultIo, SimulateCommandExitCodes) {
   const std::string unknown = write("unknown.csv", "FL_kne\n1\n");
   CmdResult r = trajopt_cmd({"simulate", task_, "--torques", unknown, "--out", (dir_ / "x").string()});
