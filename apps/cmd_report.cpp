@@ -9,6 +9,7 @@
 #include "apps/commands.hpp"
 #include "apps/exit_codes.hpp"
 #include "core/report/validity_report.hpp"
+#include "core/report/outcome_checks.hpp"
 #include "core/report/validity_thresholds.hpp"
 #include "io/gait_png.hpp"
 #include "io/input_error.hpp"
@@ -34,10 +35,11 @@ Runner add_report(CLI::App& app) {
     const Trajectory tr = result_trajectory(rs);
     const ValidityReport report = validity_report(rs.setup.dynamics_model(), tr);
     const std::vector<ThresholdCheck> checks = threshold_checks(report);
+    const std::vector<ThresholdCheck> expected = outcome_checks(rs.setup.task.expect, tr, report);
     if (opt->json)
-      std::cout << report_json(report, checks).dump(2) << '\n';
+      std::cout << report_json(report, checks, expected).dump(2) << '\n';
     else
-      std::cout << report_text(report, checks);
+      std::cout << report_text(report, checks, 100, expected);
     if (!opt->gait_png.empty()) {
       try {
         write_gait_png(opt->gait_png, report);

@@ -4,6 +4,8 @@
 
 #include <algorithm>
 
+#include "core/report/outcome_checks.hpp"
+
 namespace trajopt {
 
 namespace {
@@ -37,7 +39,32 @@ std::string gait_row_text(const std::vector<char>& loaded, int columns) {
   return out;
 }
 
-json report_json(const ValidityReport& r, const std::vector<ThresholdCheck>& checks) {
+namespace {
+
+json checks_json(const std::vector<ThresholdCheck>& checks) {
+  json cs = json::array();
+  for (const ThresholdCheck& c : checks)
+    cs.push_back({{"name", c.name},
+                  {"measured", c.measured},
+                  {"relation", c.relation},
+                  {"threshold", c.threshold},
+                  {"unit", c.unit},
+                  {"pass", c.pass}});
+  return cs;
+}
+
+std::string checks_text(const std::vector<ThresholdCheck>& checks) {
+  std::string out;
+  for (const ThresholdCheck& c : checks)
+    out += fmt::format("  {:<4} {:<28} {:>12.4g} {:<2} {:<8.4g} [{}]\n", c.pass ? "pass" : "FAIL", c.name, c.measured,
+                       c.relation, c.threshold, c.unit);
+  return out;
+}
+
+}  // namespace
+
+json report_json(const ValidityReport& r, const std::vector<ThresholdCheck>& checks,
+                 const std::vector<ThresholdCheck>& expectations) {
   json gait = json::array();
   for (const GaitRow& g : r.gait) {
     std::string row;
@@ -45,9 +72,6 @@ json report_json(const ValidityReport& r, const std::vector<ThresholdCheck>& che
     gait.push_back({{"contact", g.contact}, {"link", g.link}, {"duty_factor", g.duty_factor},
                     {"touchdowns", g.touchdowns}, {"loaded", row}});
   }
-  json cs = json::array();
-  for (const ThresholdCheck& c : checks)
-    cs.push_back({{"name", c.name}, {"measured", c.measured}, {"threshold", c.threshold}, {"unit", c.unit}, {"pass", c.pass}});
   return {
       {"frames", r.frames},
       {"dt", r.dt},
@@ -74,18 +98,21 @@ json report_json(const ValidityReport& r, const std::vector<ThresholdCheck>& che
       {"self_penetration", worst(r.self_penetration, "m")},
       {"energy", {{"value", r.energy}, {"unit", "J"}}},
       {"gait", gait},
-      {"checks", cs},
+      {"checks", checks_json(checks)},
       {"all_pass", all_pass(checks)},
+      {"expectations", checks_json(expectations)},
+      {"expectations_met", all_pass(expectations)},
   };
 }
 
 json validity_report_json(const TaskSetup& setup, const Trajectory& trajectory) {
   const DynamicsModel model = setup.dynamics_model();
   const ValidityReport r = validity_report(model, trajectory);
-  return report_json(r, threshold_checks(r));
+  return report_json(r, threshold_checks(r), outcome_checks(setup.task.expect, trajectory, r));
 }
 
-std::string report_text(const ValidityReport& r, const std::vector<ThresholdCheck>& checks, int gait_columns) {
+std::string report_text(const ValidityReport& r, const std::vector<ThresholdCheck>& checks, int gait_columns,
+                        const std::vector<ThresholdCheck>& expectations) {
   std::string out = fmt::format("Validity report: {} frames, dt {} s ({:.3f} s); body weight {:.3f} N\n\n", r.frames, r.dt,
                                 r.duration, r.body_weight);
   out += fmt::format("{:<28} {:>12}  {:<24} {:<18} {}\n", "figure", "value", "unit", "worst frame", "detail");
@@ -127,11 +154,12 @@ std::string report_text(const ValidityReport& r, const std::vector<ThresholdChec
     out += fmt::format("{:<{}} |{}| duty {:.2f}, {} touch-downs\n", g.contact, width, gait_row_text(g.loaded, gait_columns),
                        g.duty_factor, g.touchdowns);
 
-  out += "\nThresholds\n";
-  for (const ThresholdCheck& c : checks)
-    out += fmt::format("  {:<4} {:<24} {:>12.4g} vs {:<8.4g} [{}]\n", c.pass ? "pass" : "FAIL", c.name, c.measured, c.threshold,
-                       c.unit);
+  out += "\nThresholds\n" + checks_text(checks);
   out += all_pass(checks) ? "All thresholds met.\n" : "Some thresholds are not met.\n";
+  if (!expectations.empty()) {
+    out += "\nExpected outcome (the task's expect section)\n" + checks_text(expectations);
+    out += all_pass(expectations) ? "Every expectation met.\n" : "Some expectations are not met.\n";
+  }
   return out;
 }
 

@@ -12,14 +12,17 @@
 namespace trajopt {
 
 // The report and its threshold checks as one JSON document.
-nlohmann::json report_json(const ValidityReport& report, const std::vector<ThresholdCheck>& checks);
+// `expectations`: the task's expected outcome checked (core/report/outcome_checks.hpp).
+nlohmann::json report_json(const ValidityReport& report, const std::vector<ThresholdCheck>& checks,
+                           const std::vector<ThresholdCheck>& expectations = {});
 
 // The same computed from a setup and a trajectory of it (for `run` to store in result.json).
 nlohmann::json validity_report_json(const TaskSetup& setup, const Trajectory& trajectory);
 
 // A table of the figures, the gait diagram (one row per contact, '#' loaded, '.' not,
 // resampled to at most `gait_columns` columns) and the threshold checks.
-std::string report_text(const ValidityReport& report, const std::vector<ThresholdCheck>& checks, int gait_columns = 100);
+std::string report_text(const ValidityReport& report, const std::vector<ThresholdCheck>& checks, int gait_columns = 100,
+                        const std::vector<ThresholdCheck>& expectations = {});
 
 // A gait row resampled to at most `columns` characters: a column is '#' when the contact is
 // loaded in at least half of the frames it covers.

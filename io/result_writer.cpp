@@ -199,6 +199,25 @@ std::vector<std::string> trajectory_csv_columns(const TaskSetup& setup) {
   return cols;
 }
 
+// The task's expected outcome (docs/task-format.md, expect); {} when none.
+json expect_json(const ExpectSpec& x) {
+  json j = json::object();
+  if (x.min_distance) j["min_distance"] = *x.min_distance;
+  if (x.max_distance) j["max_distance"] = *x.max_distance;
+  if (x.final_yaw) {
+    j["final_yaw"] = *x.final_yaw;
+    j["yaw_tolerance"] = x.yaw_tolerance;
+  }
+  if (x.min_height_gain) j["min_height_gain"] = *x.min_height_gain;
+  if (x.min_apex) j["min_apex"] = *x.min_apex;
+  if (x.flight) j["flight"] = *x.flight;
+  if (x.final_position) {
+    j["final_position"] = vec(*x.final_position);
+    j["position_tolerance"] = x.position_tolerance;
+  }
+  return j;
+}
+
 json task_json(const Task& task) {
   const EnvironmentSpec& env = task.environment;
   json stairs = json::array(), boxes = json::array(), objectives = json::array();
@@ -248,6 +267,7 @@ json task_json(const Task& task) {
         {"height_map", height_map}}},
       {"objectives", objectives},
       {"output", {{"directory", task.output.directory}, {"csv", task.output.csv}, {"json", task.output.json}}},
+      {"expect", expect_json(task.expect)},
   };
 }
 

@@ -674,6 +674,30 @@ SolverSpec read_solver(const Reader& r, const Entry& e) {
   return s;
 }
 
+ExpectSpec read_expect(const Reader& r, const Entry& e) {
+  const Map m(r, e,
+              {"min_distance", "max_distance", "final_yaw", "final_yaw_deg", "yaw_tolerance", "yaw_tolerance_deg",
+               "min_height_gain", "min_apex", "flight", "final_position", "position_tolerance"});
+  ExpectSpec x;
+  if (const Entry* v = m.find("min_distance")) x.min_distance = non_negative(r, *v);
+  if (const Entry* v = m.find("max_distance")) x.max_distance = non_negative(r, *v);
+  x.final_yaw = angle(r, m, "final_yaw");
+  const Entry* tol_e = nullptr;
+  if (const auto t = angle(r, m, "yaw_tolerance", &tol_e)) {
+    if (!(*t > 0.0)) r.fail_value(*tol_e, "must be > 0");
+    x.yaw_tolerance = *t;
+  }
+  if (const Entry* v = m.find("min_height_gain")) x.min_height_gain = r.number(*v);
+  if (const Entry* v = m.find("min_apex")) x.min_apex = r.number(*v);
+  if (const Entry* v = m.find("flight")) x.flight = r.boolean(*v);
+  if (const Entry* v = m.find("final_position")) x.final_position = r.vector<3>(*v, "[x, y, z]");
+  if (const Entry* v = m.find("position_tolerance")) {
+    x.position_tolerance = non_negative(r, *v);
+    if (!(x.position_tolerance > 0.0)) r.fail_value(*v, "must be > 0");
+  }
+  return x;
+}
+
 OutputSpec read_output(const Reader& r, const Entry* e, const std::string& task_name) {
   OutputSpec out;
   // Results of a task land under the working directory by default, not beside the task file,
@@ -886,7 +910,7 @@ Task read_task(const std::string& path, const std::vector<std::string>& override
 
   const Map m(r, root_e,
               {"schema_version", "name", "description", "robot", "horizon", "environment", "contacts",
-               "objectives", "solver", "output"});
+               "objectives", "solver", "output", "expect"});
   if (const Entry* n = m.find("name")) {
     task.name = r.name(*n);
     if (!valid_task_name(task.name)) {
@@ -909,6 +933,7 @@ Task read_task(const std::string& path, const std::vector<std::string>& override
   }
   if (const Entry* s = m.find("solver")) task.solver = read_solver(r, *s);
   task.output = read_output(r, m.find("output"), task.name);
+  if (const Entry* x = m.find("expect")) task.expect = read_expect(r, *x);
   return task;
 }
 

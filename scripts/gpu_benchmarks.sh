@@ -10,6 +10,8 @@
 #   scripts/gpu_benchmarks.sh BIN_DIR OUT_DIR [quick]
 # BIN_DIR holds trajopt, gpu_tests, gpu_roofline and gpu_bcr_bench (e.g. a device bundle's bin/).
 # 'quick' skips the 1- and 2-thread CPU runs and uses 16 batch variants instead of 64.
+# Every step has its own time limit (a hung kernel costs that step, not the rest), so that the
+# whole quick run fits one 10-minute call of the device tool.
 set -uo pipefail
 BIN=${1:?usage: gpu_benchmarks.sh BIN_DIR OUT_DIR [quick]}
 OUT=${2:?usage: gpu_benchmarks.sh BIN_DIR OUT_DIR [quick]}
@@ -22,18 +24,22 @@ say() { printf '\n==> %s\n' "$*"; }
 CORES=$(nproc)
 
 say "GPU tests"
-timeout 150 "$BIN/gpu_tests" 2>&1 | tail -60 | tee "$OUT/gpu_tests.txt"
+timeout "${GPU_TESTS_TIMEOUT:-200}" "$BIN/gpu_tests" > "$OUT/gpu_tests_full.txt" 2>&1
+echo "gpu_tests exit code $?" >> "$OUT/gpu_tests_full.txt"
+grep -E '^\[  (FAILED|PASSED|SKIPPED) |tests? ran|exit code|Failure|Expected|Which is|actual' "$OUT/gpu_tests_full.txt" | head -80 | tee "$OUT/gpu_tests.txt"
 
 say "roofline and BCR"
-"$BIN/gpu_roofline" --json "$OUT/roofline.json" 2>&1 | tee "$OUT/roofline.txt"
-[[ -x $BIN/gpu_bcr_bench ]] && "$BIN/gpu_bcr_bench" 2>&1 | tee "$OUT/bcr_bench.txt"
+timeout 60 "$BIN/gpu_roofline" --json "$OUT/roofline.json" 2>&1 | tee "$OUT/roofline.txt"
+[[ -x $BIN/gpu_bcr_bench ]] && timeout 60 "$BIN/gpu_bcr_bench" 2>&1 | tee "$OUT/bcr_bench.txt"
 
 say "trajopt bench: CPU ($CORES cores) against the GPU"
+FRAMES_ARGS=()
+for f in ${FRAMES:-400 1000 4000 10000}; do FRAMES_ARGS+=(--frames "$f"); done  # FRAMES="1000 4000" to shorten
 THREADS=(--threads "$CORES")
 [[ $QUICK == quick ]] || THREADS=(--threads 1 --threads 2 --threads "$CORES")
 for task in spider_walk humanoid_walk; do
-  "$BIN/trajopt" -q bench "configs/$task.yaml" --device cuda --device cpu --frames 400 --frames 1000 --frames 4000 \
-    --frames 10000 "${THREADS[@]}" --iterations 2 --no-sparse --json "$OUT/bench_$task.json" 2>&1 | tee "$OUT/bench_$task.txt"
+  timeout "${BENCH_TIMEOUT:-150}" "$BIN/trajopt" -q bench "configs/$task.yaml" --device cuda --device cpu "${FRAMES_ARGS[@]}" \
+    "${THREADS[@]}" --iterations 2 --no-sparse --json "$OUT/bench_$task.json" 2>&1 | tee "$OUT/bench_$task.txt"
 done
 
 say "batch throughput on the GPU"
@@ -49,12 +55,12 @@ done
 common=(--set horizon.duration=2.0 --device cuda)
 elapsed() { awk -v a="$1" -v b="$(date +%s.%N)" 'BEGIN { printf "%.2f", b - a }'; }
 start=$(date +%s.%N)
-"$BIN/trajopt" -q run "$work/v0.yaml" "${common[@]}" > /dev/null 2>&1
+timeout 60 "$BIN/trajopt" -q run "$work/v0.yaml" "${common[@]}" > /dev/null 2>&1
 one=$(elapsed "$start")
 for jobs in 4 16; do
   rm -rf "$work/out"
   start=$(date +%s.%N)
-  "$BIN/trajopt" run "$work" "${common[@]}" --jobs "$jobs" 2>&1 | grep -E "batch:|error" | tee -a "$OUT/batch.txt"
+  timeout 120 "$BIN/trajopt" run "$work" "${common[@]}" --jobs "$jobs" 2>&1 | grep -E "batch:|error" | tee -a "$OUT/batch.txt"
   t=$(elapsed "$start")
   echo "batch of $N with --jobs $jobs: $t s; one alone: $one s; $N x one / batch: $(awk -v n="$N" -v o="$one" -v t="$t" 'BEGIN { printf "%.1f", n * o / t }')" | tee -a "$OUT/batch.txt"
 done

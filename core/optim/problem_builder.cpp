@@ -1,14 +1,33 @@
 #include "core/optim/problem_builder.hpp"
 
+#include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <stdexcept>
+#include <utility>
+#include <vector>
 
 #include "core/kinematics/so3.hpp"
 
 namespace trajopt {
 
 namespace {
+
+// The root position at time t on the polyline from the start through time-sorted waypoints
+// (held after the last).
+Eigen::Vector3d root_path_guess(std::vector<std::pair<double, Eigen::Vector3d>> wps, const Eigen::Vector3d& start,
+                                double t) {
+  std::sort(wps.begin(), wps.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  double t0 = 0.0;
+  Eigen::Vector3d p0 = start;
+  for (const auto& [t1, p1] : wps) {
+    if (t <= t1) return t1 > t0 ? Eigen::Vector3d(p0 + (p1 - p0) * ((t - t0) / (t1 - t0))) : p1;
+    t0 = t1;
+    p0 = p1;
+  }
+  return p0;
+}
 
 // Frame index nearest to time t, kept where the residual is defined (i >= 2).
 int frame_at(double t, double dt, int F) {
@@ -31,6 +50,8 @@ TrajectoryProblem build_problem(const ProblemInputs& in) {
   const double dt = task.horizon.dt;
 
   Eigen::Vector3d guess_velocity = Eigen::Vector3d::Zero();
+  double guess_yaw_rate = 0.0;  // [rad/s]
+  std::vector<std::pair<double, Eigen::Vector3d>> root_waypoints;  // (time [s], root position [m])
   for (const ObjectiveSpec& o : task.objectives) {
     const double w = o.weight;
     if (o.type == "torque") {
@@ -42,7 +63,8 @@ TrajectoryProblem build_problem(const ProblemInputs& in) {
     } else if (o.type == "root_velocity") {
       const double yaw0 = nr ? so3::to_rpy(so3::exp(in.x_initial.segment<3>(3))).z() : 0.0;
       p.terms.push_back(make_root_velocity_term(w, o.velocity, o.has_yaw_rate, o.yaw_rate, yaw0));
-      if (!o.has_yaw_rate) guess_velocity = o.velocity;
+      guess_velocity = o.velocity;
+      if (o.has_yaw_rate) guess_yaw_rate = o.yaw_rate;
     } else if (o.type == "com_velocity") {
       p.terms.push_back(make_com_velocity_term(w, o.velocity));
       guess_velocity = o.velocity;
@@ -52,6 +74,7 @@ TrajectoryProblem build_problem(const ProblemInputs& in) {
       p.terms.push_back(make_upright_term(w));
     } else if (o.type == "heading") {
       p.terms.push_back(make_heading_term(w, o.yaw, o.has_yaw_rate, o.yaw_rate));
+      if (o.has_yaw_rate) guess_yaw_rate = o.yaw_rate;
     } else if (o.type == "frame_target") {
       std::vector<int> frames;
       std::vector<Eigen::Vector3d> targets;
@@ -59,7 +82,12 @@ TrajectoryProblem build_problem(const ProblemInputs& in) {
         frames.push_back(frame_at(wp.time, dt, F));
         targets.push_back(wp.position);
       }
-      p.terms.push_back(make_frame_target_term(w, robot.find_frame(o.frame), frames, targets));
+      const int fi = robot.find_frame(o.frame);
+      p.terms.push_back(make_frame_target_term(w, fi, frames, targets));
+      // Waypoints of the root link's own origin also shape the initial guess (below).
+      const Frame& fr = robot.frames[static_cast<size_t>(fi)];
+      if (nr && w > 0.0 && fr.link == 0 && fr.t.norm() < 1e-12)
+        for (const Waypoint& wp : o.waypoints) root_waypoints.emplace_back(wp.time, wp.position);
     } else if (o.type == "nominal_pose") {
       Eigen::VectorXd q = in.x_initial.tail(n - nr);
       for (const auto& [name, value] : o.joints) q(robot.find_coord(name) - nr) = value;
@@ -72,14 +100,37 @@ TrajectoryProblem build_problem(const ProblemInputs& in) {
   }
 
   // Initial guess: the start pose at every control point, the root translated along the target
-  // velocity at the control points' Greville abscissae (their "times").
+  // velocity (or through the root's own waypoints, linearly in time, when a frame_target names
+  // the root link: a jump's apex then starts in the air) and turned about the world z axis at
+  // the target yaw rate, at the control points' Greville abscissae (their "times"). Without the turn a turning task starts at a local
+  // minimum that does not turn (measured: the spider's 90-degree turn in place reached 10 degrees).
   const int Z = p.spline.num_control_points();
   const double T = task.horizon.duration;
   p.C0.resize(n, Z);
+  const Eigen::Matrix3d R0 = nr ? so3::exp(in.x_initial.segment<3>(3)) : Eigen::Matrix3d::Identity();
+  Eigen::Vector3d w_prev = nr ? Eigen::Vector3d(in.x_initial.segment<3>(3)) : Eigen::Vector3d::Zero();
   for (int j = 0; j < Z; ++j) {
     const double u = p.spline.greville(j);
     p.C0.col(j) = in.x_initial;
-    if (nr) p.C0.col(j).head<3>() += guess_velocity * (u * T);
+    if (!nr) continue;
+    p.C0.col(j).head<3>() += guess_velocity * (u * T);
+    if (!root_waypoints.empty()) p.C0.col(j).head<3>() = root_path_guess(root_waypoints, in.x_initial.head<3>(), u * T);
+    if (guess_yaw_rate != 0.0) {
+      const double yaw = guess_yaw_rate * u * T;
+      Eigen::Vector3d w = so3::log(Eigen::Matrix3d(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ())) * R0);
+      // Continue the rotation vector (it may pass pi) rather than wrap it.
+      const double a = w.norm();
+      if (a > 1e-12) {
+        Eigen::Vector3d best = w;
+        for (int k : {-2, -1, 1, 2}) {
+          const Eigen::Vector3d c = w * (1.0 + 2.0 * M_PI * k / a);
+          if ((c - w_prev).norm() < (best - w_prev).norm()) best = c;
+        }
+        w = best;
+      }
+      p.C0.col(j).segment<3>(3) = w;
+      w_prev = w;
+    }
   }
   if (in.warm_start_frames) {
     const Eigen::MatrixXd& W = *in.warm_start_frames;

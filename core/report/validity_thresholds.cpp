@@ -10,7 +10,7 @@ std::vector<ThresholdCheck> threshold_checks(const ValidityReport& r, const Vali
     out.push_back({name, v, limit, unit, v < limit});
   };
   const auto at_most = [&out](const char* name, double v, double limit, const char* unit) {
-    out.push_back({name, v, limit, unit, v <= limit});
+    out.push_back({name, v, limit, unit, v <= limit, "<="});
   };
   below("root_force_residual", r.root_force_residual.value, t.root_residual, "body weight");
   below("root_torque_residual", r.root_torque_residual.value, t.root_residual, "body weight x lever arm");

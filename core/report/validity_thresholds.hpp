@@ -23,6 +23,7 @@ struct ThresholdCheck {
   double threshold = 0.0;
   std::string unit;
   bool pass = false;      // measured < threshold (<= for the torque ratio and the excursion)
+  std::string relation = "<";  // what passing means: "<", "<=" or ">=" (measured against threshold)
 };
 
 std::vector<ThresholdCheck> threshold_checks(const ValidityReport& report, const ValidityThresholds& t = {});

@@ -152,6 +152,24 @@ struct OutputSpec {
   RenderSpec render;
 };
 
+// What a task's result is expected to achieve (docs/task-format.md, `expect`): checked by
+// `trajopt report` beside the validity thresholds and asserted by the locomotion suite. Each
+// field is optional; an absent one is not checked. Measured on the root link's origin.
+struct ExpectSpec {
+  std::optional<double> min_distance;       // horizontal root displacement start -> end, at least [m]
+  std::optional<double> max_distance;       // ... at most [m] (turning in place)
+  std::optional<double> final_yaw;          // root yaw at the end [rad] ...
+  double yaw_tolerance = 0.17453292519943295;  // ... within this [rad] (10 degrees)
+  std::optional<double> min_height_gain;    // end root z - start root z, at least [m] (stairs, slopes)
+  std::optional<double> min_apex;           // highest root z, at least [m] (jumps)
+  std::optional<bool> flight;               // some frame with no contact loaded (jumps, runs)
+  std::optional<Eigen::Vector3d> final_position;  // root position at the end [m] ...
+  double position_tolerance = 0.05;         // ... within this distance [m]
+  [[nodiscard]] bool empty() const {
+    return !min_distance && !max_distance && !final_yaw && !min_height_gain && !min_apex && !flight && !final_position;
+  }
+};
+
 struct Task {
   int schema_version = 1;
   std::string name;                        // default: the task file's stem
@@ -164,6 +182,7 @@ struct Task {
   std::vector<ObjectiveSpec> objectives;
   SolverSpec solver;
   OutputSpec output;
+  ExpectSpec expect;
   // Where each key path ("robot.initial.joints.FL_hip") was written, for later messages.
   std::map<std::string, SourceLocation> locations;
 };

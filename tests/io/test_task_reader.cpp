@@ -346,6 +346,21 @@ objectives:
   EXPECT_EQ(t.objectives[2].joints, (std::map<std::string, double>{{"a", 0.25}}));
 }
 
+TEST_F(TaskReader, ExpectSection) {
+  Task t = read_task(write("e.yaml", std::string(kMinimal) +
+                                         "expect: {min_distance: 1.5, final_yaw_deg: 90, flight: true, "
+                                         "final_position: [1, 2, 0.3], position_tolerance: 0.02}\n"));
+  ASSERT_TRUE(t.expect.min_distance && t.expect.final_yaw && t.expect.flight && t.expect.final_position);
+  EXPECT_EQ(*t.expect.min_distance, 1.5);
+  EXPECT_NEAR(*t.expect.final_yaw, M_PI / 2, 1e-12);
+  EXPECT_NEAR(t.expect.yaw_tolerance, 10.0 * M_PI / 180.0, 1e-12);  // the default
+  EXPECT_TRUE(*t.expect.flight);
+  EXPECT_EQ(*t.expect.final_position, Eigen::Vector3d(1, 2, 0.3));
+  EXPECT_EQ(t.expect.position_tolerance, 0.02);
+  EXPECT_FALSE(t.expect.max_distance || t.expect.min_height_gain || t.expect.min_apex);
+  EXPECT_TRUE(read_task(write("none.yaml", kMinimal)).expect.empty());
+}
+
 TEST_F(TaskReader, NameFromAnUnusableStemIsSanitized) {
   const Task t = read_task(write("my task.yaml", kMinimal));
   EXPECT_EQ(t.name, "my_task");
@@ -507,6 +522,12 @@ std::vector<ErrorCase> error_cases() {
       {"JointValueNotANumber",
        "schema_version: 1\nrobot:\n  urdf: robot.urdf\n  initial: {joints: {hip: abc}}\nhorizon: {duration: 1}\n",
        "abc", 0, "robot.initial.joints.hip", "expected a number, got 'abc'"},
+      {"UnknownExpectKey", minimal_with("expect: {min_distanse: 1}\n"), "min_distanse", 0, "expect.min_distanse",
+       "unknown key 'min_distanse' in 'expect'; allowed keys: min_distance, max_distance"},
+      {"NegativeExpectedDistance", minimal_with("expect: {min_distance: -1}\n"), "-1", 0, "expect.min_distance",
+       "must be >= 0"},
+      {"ExpectFlightNotABool", minimal_with("expect: {flight: 1}\n"), "1}", 0, "expect.flight",
+       "expected true or false"},
       {"JointsNotAMapping",
        "schema_version: 1\nrobot:\n  urdf: robot.urdf\n  initial: {joints: [hip, 1]}\nhorizon: {duration: 1}\n",
        "[hip", 0, "robot.initial.joints", "expected a mapping of joint names to values"},

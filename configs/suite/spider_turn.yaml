@@ -1,0 +1,35 @@
+# Expected outcome: the spider's heading ends within 10 degrees of +90 degrees with its root within 10 cm of where it started.
+# Part of the locomotion suite (docs/results.md, scripts/run_suite.sh). Schema: docs/task-format.md.
+schema_version: 1
+name: spider_turn
+description: "The spider turns in place by 90 degrees (counter-clockwise) in 3 s"
+
+robot:
+  urdf: ../../robots/spider.urdf        # relative to this file
+  base: floating
+  initial:                           # the standing pose of robots/README.md
+    root_position: [0, 0, 0.077658358]
+    root_rpy: [0, 0, 0]
+    joints: {
+      FL_hip_yaw: 0.0, FL_hip_pitch: -0.6, FL_knee: 1.7,
+      FR_hip_yaw: 0.0, FR_hip_pitch: -0.6, FR_knee: 1.7,
+      RL_hip_yaw: 0.0, RL_hip_pitch: -0.6, RL_knee: 1.7,
+      RR_hip_yaw: 0.0, RR_hip_pitch: -0.6, RR_knee: 1.7
+    }
+  # no final pose: where the spider ends up is the optimizer's choice
+
+horizon: {duration: 3.0, dt: 0.01, frames_per_span: 2}
+
+contacts:
+  links: [FL_foot, FR_foot, RL_foot, RR_foot]   # spheres from the feet's collision geometry
+
+expect: {final_yaw_deg: 90, yaw_tolerance_deg: 10, max_distance: 0.1}   # checked by trajopt report and the suite
+
+objectives:
+  - {type: torque, weight: 1.0e-3}
+  - {type: root_velocity, weight: 50, velocity: [0, 0, 0], yaw_rate_deg: 30}   # stay put, yaw at 30 deg/s: 90 deg in 3 s
+  - {type: root_height, weight: 100, height: 0.077658358}
+  - {type: upright, weight: 10}
+  - {type: smoothness, weight: 1.0e-5}                    # damp jitter
+  - {type: root_wrench, weight: 10}                       # every frame in balance (docs/results.md)
+  - {type: torque_limit, weight: 10}                      # within the URDF effort limits
