@@ -54,13 +54,23 @@ struct RunContext {
   std::string device, out;
   bool batch = false;          // several tasks: log lines name their task, no progress bar
   int threads_per_task = 0;    // 0 = the task's own setting
+  int seed = -1;               // --seed: perturb the initial guess with this seed (-1: the task's own)
 };
+
+// --seed's noise on the initial control points when the task sets none: 1 cm on the root
+// position, 0.01 rad (0.57 degrees) on its rotation and every joint. Enough to break a
+// symmetric start and to tell a robust solve from a lucky one, small against a stride.
+constexpr double kSeedNoise = 0.01;
 
 std::mutex g_print;
 
 int run_one(const std::string& path, const RunContext& rc) {
   TaskSetup setup = load_task_setup(path, rc.overrides, rc.package_path);
   if (rc.threads_per_task > 0 && setup.task.solver.threads == 0) setup.task.solver.threads = rc.threads_per_task;
+  if (rc.seed >= 0) {
+    setup.task.solver.seed = rc.seed;
+    if (setup.task.solver.initial_noise == 0.0) setup.task.solver.initial_noise = kSeedNoise;
+  }
   {
     const std::lock_guard<std::mutex> lock(g_print);
     std::cout << problem_summary(setup) << "\n";
@@ -128,6 +138,8 @@ int run_one(const std::string& path, const RunContext& rc) {
                       {"seconds", res.seconds},
                       {"timings", {{"evaluate", tm.evaluate}, {"assemble", tm.assemble}, {"solve", tm.solve}, {"line_search", tm.line_search}}},
                       {"control_points", problem.num_control_points()},
+                      {"seed", setup.task.solver.seed},
+                      {"initial_noise", setup.task.solver.initial_noise},
                       {"history", history_json(res)}};
   for (const auto& [name, value] : backend.term_values()) info["terms"][name] = 2.0 * value;
   info["validity"] = validity_report_json(setup, traj);  // docs/report.md
@@ -153,6 +165,7 @@ Runner add_run(CLI::App& app) {
     std::vector<std::string> overrides, package_path;
     std::string device, out;
     int jobs = 0;
+    int seed = -1;
   };
   auto opt = std::make_shared<Options>();
   app.add_option("tasks", opt->tasks, "Task files (.yaml) or folders of them")->required();
@@ -163,6 +176,10 @@ Runner add_run(CLI::App& app) {
   app.add_option("--out", opt->out, "Output directory (overrides output.directory; one task only)");
   app.add_option("--jobs", opt->jobs,
                  "Tasks solved at once in a batch (default: 1 on the CPU, up to 16 sharing the GPU)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--seed", opt->seed,
+                 "Perturb the initial guess: solver.seed = SEED, and solver.initial_noise = 0.01 where the task sets "
+                 "none (robustness runs)")
       ->check(CLI::NonNegativeNumber);
   return [opt]() {
     std::vector<std::string> files;
@@ -180,7 +197,7 @@ Runner add_run(CLI::App& app) {
     }
     if (!opt->out.empty() && files.size() > 1)
       throw InputError("--out", "", "--out names one directory; with several tasks use each task's output.directory");
-    RunContext rc{opt->overrides, opt->package_path, opt->device, opt->out, files.size() > 1, 0};
+    RunContext rc{opt->overrides, opt->package_path, opt->device, opt->out, files.size() > 1, 0, opt->seed};
     // On the GPU the tasks share the device through their own streams; on the CPU concurrent
     // tasks split the cores (each its share of OpenMP threads).
     const bool on_gpu = opt->device != "cpu" && files.size() > 1 && gpu_available();

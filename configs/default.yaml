@@ -28,6 +28,8 @@ horizon: {duration: 4.0, dt: 0.01, frames_per_span: 2}   # 2 frames per knot spa
 contacts:
   links: [FL_foot, FR_foot, RL_foot, RR_foot]   # spheres from the feet's collision geometry
 
+expect: {min_distance: 1.5}   # checked by trajopt report and the suite (scripts/run_suite.py)
+
 objectives:
   - {type: torque, weight: 1.0e-3}                        # effort, small: shapes, does not dominate
   - {type: root_velocity, weight: 10, velocity: [0.5, 0, 0]}   # walk forward at 0.5 m/s

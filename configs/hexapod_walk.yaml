@@ -20,6 +20,8 @@ robot:
 horizon: {duration: 4.0, dt: 0.01, frames_per_span: 2}   # 2 frames per knot span: the per-frame dynamics need the resolution (docs/results.md)
 contacts:
   links: [FL_foot, ML_foot, RL_foot, FR_foot, MR_foot, RR_foot]
+expect: {min_distance: 1.0}   # checked by trajopt report and the suite (scripts/run_suite.py)
+
 objectives:
   - {type: torque, weight: 3.0e-4}
   - {type: root_velocity, weight: 10, velocity: [0.3, 0, 0]}

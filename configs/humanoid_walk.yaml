@@ -21,6 +21,8 @@ robot:
 horizon: {duration: 3.0, dt: 0.01, frames_per_span: 2}   # 2 frames per knot span: the per-frame dynamics need the resolution (docs/results.md)
 contacts:
   links: [L_foot, R_foot]
+expect: {min_distance: 0.9}   # checked by trajopt report and the suite (scripts/run_suite.py)
+
 objectives:
   - {type: torque, weight: 1.0e-4}
   - {type: root_velocity, weight: 10, velocity: [0.4, 0, 0]}

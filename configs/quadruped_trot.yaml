@@ -19,6 +19,8 @@ robot:
 horizon: {duration: 3.0, dt: 0.01, frames_per_span: 2}   # 2 frames per knot span: the per-frame dynamics need the resolution (docs/results.md)
 contacts:
   links: [FL_foot, FR_foot, RL_foot, RR_foot]
+expect: {min_distance: 1.8}   # checked by trajopt report and the suite (scripts/run_suite.py)
+
 objectives:
   - {type: torque, weight: 1.0e-5}
   - {type: root_velocity, weight: 10, velocity: [0.8, 0, 0]}

@@ -23,15 +23,25 @@ cd "$REPO"
 say() { printf '\n==> %s\n' "$*"; }
 CORES=$(nproc)
 
+STEPS=" ${STEPS:-tests roofline bench batch} "  # STEPS="tests bench" runs only those
+has() { [[ $STEPS == *" $1 "* ]]; }
+
+if has tests; then
 say "GPU tests"
 timeout "${GPU_TESTS_TIMEOUT:-200}" "$BIN/gpu_tests" > "$OUT/gpu_tests_full.txt" 2>&1
 echo "gpu_tests exit code $?" >> "$OUT/gpu_tests_full.txt"
 grep -E '^\[  (FAILED|PASSED|SKIPPED) |tests? ran|exit code|Failure|Expected|Which is|actual' "$OUT/gpu_tests_full.txt" | head -80 | tee "$OUT/gpu_tests.txt"
 
+fi
+
+if has roofline; then
 say "roofline and BCR"
 timeout 60 "$BIN/gpu_roofline" --json "$OUT/roofline.json" 2>&1 | tee "$OUT/roofline.txt"
 [[ -x $BIN/gpu_bcr_bench ]] && timeout 60 "$BIN/gpu_bcr_bench" 2>&1 | tee "$OUT/bcr_bench.txt"
 
+fi
+
+if has bench; then
 say "trajopt bench: CPU ($CORES cores) against the GPU"
 FRAMES_ARGS=()
 for f in ${FRAMES:-400 1000 4000 10000}; do FRAMES_ARGS+=(--frames "$f"); done  # FRAMES="1000 4000" to shorten
@@ -42,6 +52,9 @@ for task in spider_walk humanoid_walk; do
     "${THREADS[@]}" --iterations 2 --no-sparse --json "$OUT/bench_$task.json" 2>&1 | tee "$OUT/bench_$task.txt"
 done
 
+fi
+
+if has batch; then
 say "batch throughput on the GPU"
 N=64
 [[ $QUICK == quick ]] && N=16
@@ -65,4 +78,5 @@ for jobs in 4 16; do
   echo "batch of $N with --jobs $jobs: $t s; one alone: $one s; $N x one / batch: $(awk -v n="$N" -v o="$one" -v t="$t" 'BEGIN { printf "%.1f", n * o / t }')" | tee -a "$OUT/batch.txt"
 done
 rm -rf "$work"
+fi
 say "done"

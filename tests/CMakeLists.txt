@@ -72,6 +72,23 @@ if(TRAJOPT_PYTHON3)
   add_test(NAME sweep_slurm_cluster COMMAND ${TRAJOPT_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/sweep/slurm_cluster_test.py)
   set_tests_properties(sweep_slurm_cluster PROPERTIES LABELS sweep TIMEOUT 900 SKIP_RETURN_CODE 77
                        ENVIRONMENT "TRAJOPT=$<TARGET_FILE:trajopt>" RUN_SERIAL TRUE)
+  # The locomotion suite (scripts/run_suite.py): one test per task with an `expect` section,
+  # solved on the CPU and checked against the validity thresholds and its expectations.
+  # `ctest -L suite` runs it; scripts/setup.sh test leaves it out (ctest -LE suite) until every
+  # task passes (docs/results.md), so that CI's default run stays a statement of what works.
+  file(GLOB _suite_tasks CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/configs/*.yaml ${PROJECT_SOURCE_DIR}/configs/suite/*.yaml)
+  foreach(task ${_suite_tasks})
+    file(STRINGS ${task} _expect REGEX "^expect:")
+    file(STRINGS ${task} _shared REGEX "shared/robots")
+    if(NOT _expect OR (_shared AND NOT EXISTS ${TRAJOPT_SHARED_DIR}/robots))
+      continue()
+    endif()
+    get_filename_component(name ${task} NAME_WE)
+    add_test(NAME suite_${name}
+             COMMAND ${TRAJOPT_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/run_suite.py ${task} --trajopt $<TARGET_FILE:trajopt>
+                     --device cpu --out ${CMAKE_BINARY_DIR}/suite)
+    set_tests_properties(suite_${name} PROPERTIES LABELS suite TIMEOUT 1800)
+  endforeach()
 else()
-  message(WARNING "trajopt: no python3 found: the sweep tests are not registered")
+  message(WARNING "trajopt: no python3 found: the sweep and suite tests are not registered")
 endif()
