@@ -5,7 +5,7 @@ result against the validity thresholds and the task's `expect` section, and repo
     scripts/run_suite.py [TASK.yaml | DIR]... [--trajopt BIN] [--device cpu|cuda|auto] [--jobs N]
                          [--seeds K] [--out DIR] [--markdown FILE] [--json FILE] [--set KEY=VALUE]...
 
-Without tasks: configs/*.yaml and configs/suite/*.yaml that have an `expect` section (tasks on
+Without tasks: configs/*.yaml, configs/suite/*.yaml and configs/real/*.yaml that have an `expect` section (tasks on
 robots under ../shared are skipped, with a note, where ../shared is absent). For each task it
 runs `trajopt run` (and, with --seeds K, K more runs with `--seed 1..K`: perturbed initial
 guesses), then `trajopt report --json`, and prints one line per run and a table. A run passes
@@ -41,7 +41,8 @@ def needs_shared(path):
 
 def find_tasks(args):
     paths = []
-    for a in args or [os.path.join(REPO, "configs"), os.path.join(REPO, "configs", "suite")]:
+    defaults = [os.path.join(REPO, "configs", d) for d in ("", "suite", "real")]
+    for a in args or defaults:
         if os.path.isdir(a):
             paths += sorted(os.path.join(a, f) for f in os.listdir(a) if f.endswith(".yaml"))
         else:

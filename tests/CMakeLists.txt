@@ -76,7 +76,8 @@ if(TRAJOPT_PYTHON3)
   # solved on the CPU and checked against the validity thresholds and its expectations.
   # `ctest -L suite` runs it; scripts/setup.sh test leaves it out (ctest -LE suite) until every
   # task passes (docs/results.md), so that CI's default run stays a statement of what works.
-  file(GLOB _suite_tasks CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/configs/*.yaml ${PROJECT_SOURCE_DIR}/configs/suite/*.yaml)
+  file(GLOB _suite_tasks CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/configs/*.yaml ${PROJECT_SOURCE_DIR}/configs/suite/*.yaml
+       ${PROJECT_SOURCE_DIR}/configs/real/*.yaml)
   foreach(task ${_suite_tasks})
     file(STRINGS ${task} _expect REGEX "^expect:")
     file(STRINGS ${task} _shared REGEX "shared/robots")

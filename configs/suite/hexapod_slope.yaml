@@ -1,0 +1,37 @@
+# Expected outcome: the hexapod climbs at least 0.67 m along the slope without sliding back.
+# Part of the locomotion suite (docs/results.md, scripts/run_suite.py). Schema: docs/task-format.md.
+schema_version: 1
+name: hexapod_slope
+description: "The hexapod walks up a 15-degree slope at 0.225 m/s for 4 s"
+robot:
+  urdf: ../../robots/hexapod.urdf
+  base: floating
+  initial:
+    root_position: [0, 0, 0.095809306]
+    root_rpy: [0, 0, 0]
+    joints: {
+      FL_hip_yaw: 0.0, FL_hip_pitch: -0.4, FL_knee: 1.5,
+      ML_hip_yaw: 0.0, ML_hip_pitch: -0.4, ML_knee: 1.5,
+      RL_hip_yaw: 0.0, RL_hip_pitch: -0.4, RL_knee: 1.5,
+      FR_hip_yaw: 0.0, FR_hip_pitch: -0.4, FR_knee: 1.5,
+      MR_hip_yaw: 0.0, MR_hip_pitch: -0.4, MR_knee: 1.5,
+      RR_hip_yaw: 0.0, RR_hip_pitch: -0.4, RR_knee: 1.5
+    }
+horizon: {duration: 4.0, dt: 0.01, frames_per_span: 2}
+contacts:
+  links: [FL_foot, ML_foot, RL_foot, FR_foot, MR_foot, RR_foot]
+
+environment:
+  ground: {tilt_deg: 15}
+
+expect: {min_distance: 0.65, min_height_gain: 0.175}   # checked by trajopt report and the suite
+
+objectives:
+  - {type: torque, weight: 3.0e-4}
+  - {type: root_velocity, weight: 10, velocity: [0.2173, 0, 0.0582]}
+  - {type: nominal_pose, weight: 0.1}                     # posture instead of a height (the ground rises)
+  - {type: upright, weight: 10}
+  - {type: heading, weight: 10, yaw: 0}
+  - {type: smoothness, weight: 1.0e-5}
+  - {type: root_wrench, weight: 10}                       # every frame in balance, not only on average (docs/results.md)
+  - {type: torque_limit, weight: 10}                      # stay within the URDF effort limits

@@ -1,0 +1,31 @@
+# Expected outcome: the quadruped's heading ends within 10 degrees of +90 degrees, its root within 10 cm of the start.
+# Part of the locomotion suite (docs/results.md, scripts/run_suite.py). Schema: docs/task-format.md.
+schema_version: 1
+name: quadruped_turn
+description: "The quadruped turns in place by 90 degrees in 3 s"
+robot:
+  urdf: ../../robots/quadruped.urdf
+  base: floating
+  initial:
+    root_position: [0, 0, 0.326550952]
+    root_rpy: [0, 0, 0]
+    joints: {
+      FL_hip_roll: 0.0, FL_hip_pitch: 0.8, FL_knee: -1.6,
+      FR_hip_roll: 0.0, FR_hip_pitch: 0.8, FR_knee: -1.6,
+      RL_hip_roll: 0.0, RL_hip_pitch: 0.8, RL_knee: -1.6,
+      RR_hip_roll: 0.0, RR_hip_pitch: 0.8, RR_knee: -1.6
+    }
+horizon: {duration: 3.0, dt: 0.01, frames_per_span: 2}
+contacts:
+  links: [FL_foot, FR_foot, RL_foot, RR_foot]
+
+expect: {final_yaw_deg: 90, yaw_tolerance_deg: 10, max_distance: 0.1}   # checked by trajopt report and the suite
+
+objectives:
+  - {type: torque, weight: 1.0e-5}
+  - {type: root_velocity, weight: 50, velocity: [0, 0, 0], yaw_rate_deg: 30}
+  - {type: root_height, weight: 100, height: 0.326550952}
+  - {type: upright, weight: 10}
+  - {type: torque_limit, weight: 10}
+  - {type: smoothness, weight: 1.0e-6}
+  - {type: root_wrench, weight: 10}                       # every frame in balance, not only on average (docs/results.md)
