@@ -558,6 +558,7 @@ const std::vector<std::pair<std::string_view, Keys>>& objective_kinds() {
       {"smoothness", {}},
       {"torque_limit", {}},
       {"root_wrench", {}},
+      {"contact_slip", {}},
   };
   return kinds;
 }

@@ -94,6 +94,9 @@ TrajectoryProblem build_problem(const ProblemInputs& in) {
       p.terms.push_back(make_nominal_pose_term(w, q));
     } else if (o.type == "smoothness") {
       p.terms.push_back(make_smoothness_term(w, robot));
+    } else if (o.type == "contact_slip") {
+      if (!p.dynamics.contacts.empty())
+        p.terms.push_back(make_contact_slip_term(w, static_cast<int>(p.dynamics.contacts.size())));
     } else {
       throw std::invalid_argument("unknown objective type '" + o.type + "'");
     }

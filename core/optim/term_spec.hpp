@@ -20,6 +20,7 @@ enum class TermType {
   FrameTarget,
   NominalPose,
   Smoothness,
+  ContactSlip,  // CPU only so far: the CUDA backend refuses tasks that use it (gpu/optim/device_term_table.cpp)
 };
 
 struct TermSpec {

@@ -75,6 +75,9 @@ TermTable build_term_table(const TrajectoryProblem& p) {
         d.aux_d = static_cast<int>(tt.aux_d.size());
         tt.aux_d.insert(tt.aux_d.end(), s.effort.begin(), s.effort.end());
         break;
+      case TermType::ContactSlip:
+        // Not ported yet: refusing here makes `--device auto` fall back to the CPU with this reason.
+        throw std::invalid_argument("the contact_slip objective is not evaluated by the CUDA backend yet (CPU only)");
       default: break;
     }
     d.scratch = tt.scratch;

@@ -334,6 +334,7 @@ TRAJOPT_TERM_HD inline double term_value(const FrameData& c, const DeviceTerm& t
     case TermType::FrameTarget: return terms::frame_target_value(c, t, s, row);
     case TermType::NominalPose: return terms::nominal_pose_value(c, t, row);
     case TermType::Smoothness: return terms::smoothness_value(c, t, row);
+    case TermType::ContactSlip: return 0.0;  // never on the device: device_term_table.cpp refuses it
   }
   return 0.0;
 }
@@ -351,6 +352,7 @@ TRAJOPT_TERM_HD inline double term_jacobian(const FrameData& c, const DeviceTerm
     case TermType::FrameTarget: return terms::frame_target_jacobian(c, t, s, row, col);
     case TermType::NominalPose: return terms::nominal_pose_jacobian(c, t, row, col);
     case TermType::Smoothness: return terms::smoothness_jacobian(c, t, row, col);
+    case TermType::ContactSlip: return 0.0;  // never on the device: device_term_table.cpp refuses it
   }
   return 0.0;
 }

@@ -25,7 +25,9 @@ struct SmallProblem {
   Eigen::MatrixXd C;  // a perturbed iterate
 };
 
-std::unique_ptr<SmallProblem> make_small_problem(bool with_final) {
+// with_final: the end pose pinned too. rough: the spider stands on a bicubic height map (curved:
+// the contact terms' normals vary with the point) instead of flat ground.
+std::unique_ptr<SmallProblem> make_small_problem(bool with_final, bool rough = false) {
   auto sp = std::make_unique<SmallProblem>();
   sp->robot = load_robot(testing::source_dir() + "/robots/spider.urdf", BaseType::Floating);
   Task& t = sp->task;
@@ -58,6 +60,7 @@ std::unique_ptr<SmallProblem> make_small_problem(bool with_final) {
   ft.waypoints = {{0.1, {0.2, 0.15, 0.0}}, {0.18, {0.25, 0.15, 0.02}}};
   add("nominal_pose", 0.5);
   add("smoothness", 1e-5);
+  add("contact_slip", 0.3);
 
   ProblemInputs in;
   in.task = &t;
@@ -65,6 +68,15 @@ std::unique_ptr<SmallProblem> make_small_problem(bool with_final) {
   in.dynamics.contacts = leaf_contact_spheres(sp->robot);
   in.dynamics.dt = t.horizon.dt;
   in.dynamics.contact.damping = 0.2;
+  if (rough) {
+    TerrainHeightMap m;
+    m.origin = {-0.3, -0.3};
+    m.cell = 0.05;
+    m.nx = m.ny = 13;
+    for (int iy = 0; iy < m.ny; ++iy)
+      for (int ix = 0; ix < m.nx; ++ix) m.z.push_back(0.004 * std::sin(1.3 * ix) * std::cos(0.9 * iy + 0.4));
+    in.dynamics.terrain.height_maps.push_back(m);
+  }
   const int n = sp->robot.num_coords();
   Eigen::VectorXd x0 = Eigen::VectorXd::Zero(n);
   x0(2) = 0.07;
@@ -96,8 +108,10 @@ Eigen::VectorXd stacked_residual(const TrajectoryProblem& p, const Eigen::Matrix
   return Eigen::Map<const Eigen::VectorXd>(e.r.data(), e.r.size());
 }
 
-TEST(Optimizer, EveryTermJacobianMatchesCentralDifferences) {
-  auto sp = make_small_problem(false);
+class TermJacobians : public ::testing::TestWithParam<bool> {};
+
+TEST_P(TermJacobians, EveryTermMatchesCentralDifferences) {
+  auto sp = make_small_problem(false, GetParam());
   const TrajectoryProblem& p = sp->problem;
   const int n = p.n(), F = p.num_frames();
   ProblemEvaluation e;
@@ -140,6 +154,9 @@ TEST(Optimizer, EveryTermJacobianMatchesCentralDifferences) {
     }
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(Terrain, TermJacobians, ::testing::Values(false, true),
+                         [](const ::testing::TestParamInfo<bool>& p) { return p.param ? "HeightMap" : "Flat"; });
 
 class KktTest : public ::testing::TestWithParam<bool> {};
 

@@ -151,6 +151,24 @@ void expect_term_values_match(const Case& c, const std::vector<double>& tv, cons
     EXPECT_LE(rel_scalar(tv[t], c.cpu.term_values[t]), kTol) << what << ": " << c.name << ", value of " << c.problem.terms[t]->name();
 }
 
+// A term the device does not evaluate yet is refused when the term table is built (the CUDA
+// backend's set-up), naming it, so that `--device auto` falls back to the CPU with that reason
+// instead of optimizing a different objective.
+TEST(DeviceTermsOnHost, RefusesATermNotPortedYet) {
+  TaskSetup s = load_task_setup(testing::source_dir() + "/configs/spider_walk.yaml");
+  ObjectiveSpec slip;
+  slip.type = "contact_slip";
+  slip.weight = 1.0;
+  s.task.objectives.push_back(slip);
+  const TrajectoryProblem p = build_problem(s.problem_inputs());
+  try {
+    (void)gpu::build_term_table(p);
+    FAIL() << "contact_slip was accepted by the device term table";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("contact_slip"), std::string::npos) << e.what();
+  }
+}
+
 TEST(DeviceTermsOnHost, PortedTermsMatchTheCpuTermsOnEveryTask) {
   std::set<TermType> seen;
   bool fixed_base = false;
