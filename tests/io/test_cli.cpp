@@ -297,6 +297,26 @@ TEST_F(Cli, BatchOfTasksRunsConcurrentlyAndKeepsGoingPastABadOne) {
   }
 }
 
+// --seed perturbs the initial guess: the same seed gives the same result, another seed another,
+// and result.json records the seed and the noise (0.01 where the task sets none).
+TEST_F(Cli, SeedPerturbsTheStartReproducibly) {
+  const std::string task = kSource + "/configs/spider_walk.yaml";
+  const auto run = [&](const std::string& seed, const std::string& out) {
+    const Result r = trajopt({"-q", "run", task, "--set", "horizon.duration=0.3", "--set", "solver.max_iterations=3",
+                              "--set", "solver.continuation_stages=1", "--set", "solver.threads=1", "--seed", seed,
+                              "--out", (dir_ / out).string()});
+    EXPECT_TRUE(r.rc == 0 || r.rc == 3) << r.output;
+    std::ifstream in(dir_ / out / "result.json");
+    return nlohmann::json::parse(in);
+  };
+  const nlohmann::json a = run("1", "a"), b = run("1", "b"), c = run("2", "c");
+  EXPECT_EQ(a["solver"]["seed"], 1);
+  EXPECT_DOUBLE_EQ(a["solver"]["initial_noise"].get<double>(), 0.01);
+  EXPECT_EQ(a["frames"], b["frames"]);
+  EXPECT_NE(a["frames"], c["frames"]);
+  EXPECT_EQ(trajopt({"run", task, "--seed", "-1"}).rc, 2);
+}
+
 TEST_F(Cli, BatchMatchesSingleRuns) {
   // Solving tasks side by side must not change any of them: same objective as alone.
   const std::string a = write("a.yaml", short_task("a", (dir_ / "alone").string()));

@@ -1,0 +1,96 @@
+#!/usr/bin/env python3
+"""Regenerates the suite tables of docs/results.md from the current build.
+
+    scripts/update_results.py [--trajopt BIN] [--device cpu|cuda|auto] [--jobs N] [--only NAME] [--dry-run]
+
+docs/results.md marks each generated table with a pair of HTML comments:
+
+    <!-- suite-table NAME: TASK-OR-DIR-OR-GLOB ... -->
+    ...the table scripts/run_suite.py writes...
+    <!-- /suite-table NAME -->
+
+For every such block (or only NAME) this runs `scripts/run_suite.py TASKS... --markdown` and puts
+the fresh table between the markers, with the date and the machine's processor on a line above.
+Text outside the markers (the analysis) is left alone: reread it against the new numbers.
+Exit code 0 when the file was rewritten (whatever the suite's outcome), 2 on bad usage.
+"""
+import argparse
+import datetime
+import glob
+import os
+import platform
+import re
+import subprocess
+import sys
+import tempfile
+
+REPO = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
+RESULTS = os.path.join(REPO, "docs", "results.md")
+BLOCK = re.compile(r"(<!-- suite-table (?P<name>[\w-]+): (?P<tasks>[^>]*?) -->\n)(?P<body>.*?)(<!-- /suite-table (?P=name) -->)",
+                   re.S)
+
+
+def processor():
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown processor"
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--trajopt", default=os.path.join(REPO, "build", "apps", "trajopt"))
+    ap.add_argument("--device", choices=["cpu", "cuda", "auto"], default="cpu")
+    ap.add_argument("--jobs", type=int, default=1)
+    ap.add_argument("--only", help="regenerate this block only")
+    ap.add_argument("--dry-run", action="store_true", help="list the blocks and their tasks, run nothing")
+    a = ap.parse_args()
+    with open(RESULTS) as f:
+        text = f.read()
+    blocks = list(BLOCK.finditer(text))
+    if not blocks:
+        print(f"update_results: no suite-table blocks in {RESULTS}", file=sys.stderr)
+        return 2
+    if a.only and a.only not in {b["name"] for b in blocks}:
+        print(f"update_results: no block named {a.only}", file=sys.stderr)
+        return 2
+    tables = {}
+    for b in blocks:
+        if a.only and b["name"] != a.only:
+            continue
+        tasks = [p for t in b["tasks"].split() for p in sorted(glob.glob(os.path.join(REPO, t)))]
+        print(f"== {b['name']}: {b['tasks']}", flush=True)
+        if a.dry_run:
+            continue
+        with tempfile.TemporaryDirectory() as tmp:
+            md = os.path.join(tmp, "table.md")
+            cmd = [sys.executable, os.path.join(REPO, "scripts", "run_suite.py"), *tasks, "--trajopt", a.trajopt,
+                   "--device", a.device, "--jobs", str(a.jobs), "--out", os.path.join(tmp, "out"), "--markdown", md]
+            subprocess.run(cmd, check=False)
+            if not os.path.exists(md):
+                print(f"update_results: the suite wrote no table for {b['name']}", file=sys.stderr)
+                return 1
+            with open(md) as f:
+                table = f.read()
+        stamp = (f"Generated {datetime.date.today().isoformat()} by scripts/update_results.py "
+                 f"({a.device}, {os.cpu_count()} cores of {processor()}).\n\n")
+        tables[b["name"]] = stamp + table
+    if a.dry_run:
+        return 0
+
+    def replace(m):
+        name = m["name"]
+        return m.group(1) + tables[name] + m.group(5) if name in tables else m.group(0)
+
+    with open(RESULTS, "w") as f:
+        f.write(BLOCK.sub(replace, text))
+    print(f"rewrote {len(tables)} table(s) in {os.path.relpath(RESULTS, REPO)}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
