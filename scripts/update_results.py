@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Regenerates the suite tables of docs/results.md from the current build.
 
-    scripts/update_results.py [--trajopt BIN] [--device cpu|cuda|auto] [--jobs N] [--only NAME] [--dry-run]
+    scripts/update_results.py [--trajopt BIN] [--device cpu|cuda|auto] [--jobs N] [--only NAME] [--no-pictures]
+                              [--dry-run]
 
 docs/results.md marks each generated table with a pair of HTML comments:
 
@@ -10,7 +11,9 @@ docs/results.md marks each generated table with a pair of HTML comments:
     <!-- /suite-table NAME -->
 
 For every such block (or only NAME) this runs `scripts/run_suite.py TASKS... --markdown` and puts
-the fresh table between the markers, with the date and the machine's processor on a line above.
+the fresh table between the markers, with the date and the machine's processor on a line above,
+and below it a gallery: per task a strip of five rendered frames (scripts/render_strip.py) and
+its gait diagram (`trajopt report --gait-png`), written to docs/img/suite/.
 Text outside the markers (the analysis) is left alone: reread it against the new numbers.
 Exit code 0 when the file was rewritten (whatever the suite's outcome), 2 on bad usage.
 """
@@ -41,12 +44,33 @@ def processor():
     return platform.processor() or "unknown processor"
 
 
+def pictures(a, tasks, out):
+    """Renders a strip and a gait diagram per solved task into docs/img/suite/; returns a table of them."""
+    img = os.path.join(REPO, "docs", "img", "suite")
+    os.makedirs(img, exist_ok=True)
+    rows = ["| task | frames (side view, start to end) | gait (loaded contacts over time) |", "|---|---|---|"]
+    for t in tasks:
+        name = os.path.splitext(os.path.basename(t))[0]
+        result = os.path.join(out, name, "result.json")
+        if not os.path.exists(result):
+            continue
+        strip, gait = os.path.join(img, f"{name}_strip.png"), os.path.join(img, f"{name}_gait.png")
+        subprocess.run(["/usr/bin/python3", os.path.join(REPO, "scripts", "render_strip.py"), result, strip, "--trajopt",
+                        a.trajopt], check=False)
+        subprocess.run([a.trajopt, "-q", "report", result, "--gait-png", gait], check=False, stdout=subprocess.DEVNULL)
+        cells = [f"![{name}](img/suite/{os.path.basename(p)})" if os.path.exists(p) else "(not rendered)"
+                 for p in (strip, gait)]
+        rows.append(f"| {name} | {cells[0]} | {cells[1]} |")
+    return "\n".join(rows) + "\n"
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--trajopt", default=os.path.join(REPO, "build", "apps", "trajopt"))
     ap.add_argument("--device", choices=["cpu", "cuda", "auto"], default="cpu")
     ap.add_argument("--jobs", type=int, default=1)
     ap.add_argument("--only", help="regenerate this block only")
+    ap.add_argument("--no-pictures", action="store_true", help="tables only, no frame strips or gait diagrams")
     ap.add_argument("--dry-run", action="store_true", help="list the blocks and their tasks, run nothing")
     a = ap.parse_args()
     with open(RESULTS) as f:
@@ -76,6 +100,8 @@ def main():
                 return 1
             with open(md) as f:
                 table = f.read()
+            if not a.no_pictures:
+                table += "\n" + pictures(a, tasks, os.path.join(tmp, "out"))
         stamp = (f"Generated {datetime.date.today().isoformat()} by scripts/update_results.py "
                  f"({a.device}, {os.cpu_count()} cores of {processor()}).\n\n")
         tables[b["name"]] = stamp + table
