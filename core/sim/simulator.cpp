@@ -1,7 +1,7 @@
 #include "core/sim/simulator.hpp"
 
-#include <Eigen/LU>
 #include <Eigen/Cholesky>
+#include <Eigen/LU>
 #include <Eigen/QR>
 #include <algorithm>
 #include <chrono>
@@ -255,9 +255,10 @@ Simulator::StepInfo Simulator::solve_current(int i) {
   X_.col(2) = X_.col(1);
   if (newton(i, info, why)) return info;
 
-  // 3. Continuation on the contact smoothing: the step with eps multiplied by 4^s, s = S..1,
-  // each stage started from the last, then the task's own model. A large eps makes the normal
-  // force (and the friction, which scales with it) smooth over a longer distance, where Newton
+  // 3. Continuation on the contact smoothing: the step with eps and the friction smoothing eta
+  // multiplied by 4^s, s = S..1, each stage started from the last, then the task's own model (as
+  // the optimizer's continuation scales both). A large eps makes the normal force smooth over a
+  // longer distance and a large eta the friction over a wider speed range, where Newton
   // converges from further away; the final stage solves the true residual, so the frame is as
   // consistent as any other.
   info.rescue = 2;

@@ -3,9 +3,11 @@
 // x_{i-1} and x_{i-2}, solve
 //     FD_i(x_i; x_{i-1}, x_{i-2}) = [0 ; u_i]
 // for x_i by Newton's method on the exact Jacobian D_{i,0} (core/dynamics/dynamics_residual.hpp),
-// globalized by a backtracking (Armijo) line search on |residual|^2; a frame where that stalls
-// (implicit friction can leave a local minimum of |residual|^2 that is no solution) is retried
-// from x_{i-1}, then by continuation on the contact smoothing and on the friction coefficient,
+// globalized by a backtracking (Armijo) line search on |residual|^2, with Levenberg-Marquardt
+// steps where the Jacobian is so ill-conditioned that no fraction of the Newton step helps; a
+// frame where that stalls (implicit friction can leave a local minimum of |residual|^2 that is no
+// solution) is retried from x_{i-1}, then by continuation on the contact and friction smoothing
+// and on the friction coefficient,
 // always ending on the task's own residual, and only then reported as an error. The residual is
 // the very one the optimizer constrains, so a simulated motion is dynamically consistent by
 // construction and re-simulating it with its own torques reproduces it.
