@@ -13,7 +13,7 @@ docs/results.md marks each generated table with a pair of HTML comments:
 For every such block (or only NAME) this runs `scripts/run_suite.py TASKS... --markdown` and puts
 the fresh table between the markers, with the date and the machine's processor on a line above,
 and below it a gallery: per task a strip of five rendered frames (scripts/render_strip.py) and
-its gait diagram (`trajopt report --gait-png`), written to docs/img/suite/.
+its gait diagram (`trajopt report --gait-png`), written to docs/images/suite/.
 Text outside the markers (the analysis) is left alone: reread it against the new numbers.
 Exit code 0 when the file was rewritten (whatever the suite's outcome), 2 on bad usage.
 """
@@ -45,8 +45,8 @@ def processor():
 
 
 def pictures(a, tasks, out):
-    """Renders a strip and a gait diagram per solved task into docs/img/suite/; returns a table of them."""
-    img = os.path.join(REPO, "docs", "img", "suite")
+    """Renders a strip and a gait diagram per solved task into docs/images/suite/; returns a table of them."""
+    img = os.path.join(REPO, "docs", "images", "suite")
     os.makedirs(img, exist_ok=True)
     rows = ["| task | frames (side view, start to end) | gait (loaded contacts over time) |", "|---|---|---|"]
     for t in tasks:
@@ -58,7 +58,7 @@ def pictures(a, tasks, out):
         subprocess.run(["/usr/bin/python3", os.path.join(REPO, "scripts", "render_strip.py"), result, strip, "--trajopt",
                         a.trajopt], check=False)
         subprocess.run([a.trajopt, "-q", "report", result, "--gait-png", gait], check=False, stdout=subprocess.DEVNULL)
-        cells = [f"![{name}](img/suite/{os.path.basename(p)})" if os.path.exists(p) else "(not rendered)"
+        cells = [f"![{name}](images/suite/{os.path.basename(p)})" if os.path.exists(p) else "(not rendered)"
                  for p in (strip, gait)]
         rows.append(f"| {name} | {cells[0]} | {cells[1]} |")
     return "\n".join(rows) + "\n"
