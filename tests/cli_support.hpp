@@ -46,4 +46,9 @@ inline CliResult run_program(const std::string& exe, const std::vector<std::stri
   return r;
 }
 
+// Runs the project's own trajopt executable (TRAJOPT_TRAJOPT_EXE, defined for every test target).
+inline CliResult run_trajopt(const std::vector<std::string>& args, bool with_stderr = true) {
+  return run_program(TRAJOPT_TRAJOPT_EXE, args, with_stderr);
+}
+
 }  // namespace trajopt::testing

@@ -24,6 +24,8 @@ namespace {
 using Eigen::Matrix3d;
 using Eigen::Vector3d;
 
+constexpr double kLn2 = 0.69314718055994531;  // softplus(0): psi's normalization
+
 class ContactSlipTerm final : public ResidualTerm {
  public:
   ContactSlipTerm(double w, int spheres) : w_(w), sw_(std::sqrt(w)), spheres_(spheres) {}
@@ -42,14 +44,14 @@ class ContactSlipTerm final : public ResidualTerm {
       const Vector3d Pp = c.kin.rot(c.i - 1, s.link) * s.p + c.kin.pos(c.i - 1, s.link);
       const DistanceSample g = terrain_distance(c.model.terrain, P);
       const double d = s.radius - g.phi;
-      const double psi = softplus(d / eps) / std::log(2.0);
+      const double psi = softplus(d / eps) / kLn2;
       const Vector3d v = (P - Pp) / dt;
       const Matrix3d T = Matrix3d::Identity() - g.n * g.n.transpose();
       const Vector3d vt = T * v;
       r.segment<3>(3 * k) = sw_ * psi * vt;
       if (!derivatives) continue;
       // d psi / d P = psi'(d) d d / d P = -psi' dphi^T; d v_t / d P (n depends on P too).
-      const double dpsi = logistic(d / eps) / (eps * std::log(2.0));
+      const double dpsi = logistic(d / eps) / (eps * kLn2);
       const Matrix3d dvt_dP = T / dt - g.n.dot(v) * g.dn - g.n * (v.transpose() * g.dn);
       const Matrix3d dr_dP = sw_ * (vt * (-dpsi * g.dphi.transpose()) + psi * dvt_dP);
       const Matrix3d dr_dPp = -sw_ * psi * T / dt;

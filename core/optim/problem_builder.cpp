@@ -14,11 +14,10 @@ namespace trajopt {
 
 namespace {
 
-// The root position at time t on the polyline from the start through time-sorted waypoints
-// (held after the last).
-Eigen::Vector3d root_path_guess(std::vector<std::pair<double, Eigen::Vector3d>> wps, const Eigen::Vector3d& start,
+// The root position at time t on the polyline from the start through the waypoints, sorted by
+// time (held after the last).
+Eigen::Vector3d root_path_guess(const std::vector<std::pair<double, Eigen::Vector3d>>& wps, const Eigen::Vector3d& start,
                                 double t) {
-  std::sort(wps.begin(), wps.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
   double t0 = 0.0;
   Eigen::Vector3d p0 = start;
   for (const auto& [t1, p1] : wps) {
@@ -109,6 +108,7 @@ TrajectoryProblem build_problem(const ProblemInputs& in) {
   // minimum that does not turn (measured: the spider's 90-degree turn in place reached 10 degrees).
   const int Z = p.spline.num_control_points();
   const double T = task.horizon.duration;
+  std::sort(root_waypoints.begin(), root_waypoints.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
   p.C0.resize(n, Z);
   const Eigen::Matrix3d R0 = nr ? so3::exp(in.x_initial.segment<3>(3)) : Eigen::Matrix3d::Identity();
   Eigen::Vector3d w_prev = nr ? Eigen::Vector3d(in.x_initial.segment<3>(3)) : Eigen::Vector3d::Zero();

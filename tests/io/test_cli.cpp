@@ -25,10 +25,7 @@ const std::string kSource = TRAJOPT_SOURCE_DIR;
 
 using Result = trajopt::testing::CliResult;
 
-// Runs the trajopt executable with `args`; stdout only when `with_stderr` is false.
-Result trajopt(const std::vector<std::string>& args, bool with_stderr = true) {
-  return trajopt::testing::run_program(kExe, args, with_stderr);
-}
+using trajopt::testing::run_trajopt;  // stdout only when its with_stderr is false
 
 bool contains(const std::string& haystack, const std::string& needle) {
   return haystack.find(needle) != std::string::npos;
@@ -87,47 +84,47 @@ objectives:
 };
 
 TEST_F(Cli, Version) {
-  const Result r = trajopt({"--version"});
+  const Result r = run_trajopt({"--version"});
   EXPECT_EQ(r.rc, 0) << r.output;
   EXPECT_TRUE(contains(r.output, "trajopt")) << r.output;
   EXPECT_TRUE(contains(r.output, "0.")) << r.output;
 }
 
 TEST_F(Cli, Help) {
-  const Result r = trajopt({"--help"});
+  const Result r = run_trajopt({"--help"});
   EXPECT_EQ(r.rc, 0) << r.output;
   for (const char* word : {"run", "inspect", "validate"}) EXPECT_TRUE(contains(r.output, word)) << word << "\n" << r.output;
-  const Result sub = trajopt({"inspect", "--help"});
+  const Result sub = run_trajopt({"inspect", "--help"});
   EXPECT_EQ(sub.rc, 0) << sub.output;
   EXPECT_TRUE(contains(sub.output, "--json")) << sub.output;
 }
 
 TEST_F(Cli, UnknownOptionIsBadInput) {
   // Alone, CLI11 first complains that the subcommand is missing; still bad input.
-  const Result alone = trajopt({"--no-such-option"});
+  const Result alone = run_trajopt({"--no-such-option"});
   EXPECT_EQ(alone.rc, 2) << alone.output;
-  const Result r = trajopt({"--no-such-option", "inspect", kSource + "/robots/spider.urdf"});
+  const Result r = run_trajopt({"--no-such-option", "inspect", kSource + "/robots/spider.urdf"});
   EXPECT_EQ(r.rc, 2) << r.output;
   EXPECT_TRUE(contains(r.output, "--no-such-option")) << r.output;
-  const Result sub = trajopt({"inspect", kSource + "/robots/spider.urdf", "--no-such-option"});
+  const Result sub = run_trajopt({"inspect", kSource + "/robots/spider.urdf", "--no-such-option"});
   EXPECT_EQ(sub.rc, 2) << sub.output;
   EXPECT_TRUE(contains(sub.output, "--no-such-option")) << sub.output;
 }
 
 TEST_F(Cli, NoSubcommandIsBadInput) {
-  const Result r = trajopt({});
+  const Result r = run_trajopt({});
   EXPECT_EQ(r.rc, 2) << r.output;
 }
 
 TEST_F(Cli, InspectSpider) {
-  const Result r = trajopt({"inspect", kSource + "/robots/spider.urdf"});
+  const Result r = run_trajopt({"inspect", kSource + "/robots/spider.urdf"});
   EXPECT_EQ(r.rc, 0) << r.output;
   EXPECT_TRUE(contains(r.output, "DOF 18")) << r.output;
   EXPECT_TRUE(contains(r.output, "FL_knee")) << r.output;
 }
 
 TEST_F(Cli, InspectJson) {
-  const Result r = trajopt({"inspect", "--json", kSource + "/robots/spider.urdf"}, /*with_stderr=*/false);
+  const Result r = run_trajopt({"inspect", "--json", kSource + "/robots/spider.urdf"}, /*with_stderr=*/false);
   ASSERT_EQ(r.rc, 0) << r.output;
   nlohmann::json j;
   ASSERT_NO_THROW(j = nlohmann::json::parse(r.output)) << r.output;
@@ -150,20 +147,20 @@ TEST_F(Cli, InspectEveryProjectRobot) {
       {"spider", 18}, {"quadruped", 18}, {"biped", 18}, {"hexapod", 24}, {"humanoid", 35}};
   for (const auto& [name, dof] : robots) {
     SCOPED_TRACE(name);
-    const Result r = trajopt({"inspect", kSource + "/robots/" + name + ".urdf"});
+    const Result r = run_trajopt({"inspect", kSource + "/robots/" + name + ".urdf"});
     EXPECT_EQ(r.rc, 0) << r.output;
     EXPECT_TRUE(contains(r.output, fmt::format("DOF {} ", dof))) << r.output;
-    const Result js = trajopt({"inspect", "--json", kSource + "/robots/" + name + ".urdf"}, false);
+    const Result js = run_trajopt({"inspect", "--json", kSource + "/robots/" + name + ".urdf"}, false);
     ASSERT_EQ(js.rc, 0) << js.output;
     EXPECT_EQ(nlohmann::json::parse(js.output).at("dof").get<int>(), dof);
-    const Result fixed = trajopt({"inspect", "--json", "--fixed-base", kSource + "/robots/" + name + ".urdf"}, false);
+    const Result fixed = run_trajopt({"inspect", "--json", "--fixed-base", kSource + "/robots/" + name + ".urdf"}, false);
     ASSERT_EQ(fixed.rc, 0) << fixed.output;
     EXPECT_EQ(nlohmann::json::parse(fixed.output).at("dof").get<int>(), dof - 6);
   }
 }
 
 TEST_F(Cli, InspectTask) {
-  const Result r = trajopt({"inspect", "--json", kSource + "/configs/default.yaml"}, false);
+  const Result r = run_trajopt({"inspect", "--json", kSource + "/configs/default.yaml"}, false);
   ASSERT_EQ(r.rc, 0) << r.output;
   const nlohmann::json j = nlohmann::json::parse(r.output);
   EXPECT_EQ(j.at("dof").get<int>(), 18);
@@ -173,7 +170,7 @@ TEST_F(Cli, InspectTask) {
 TEST_F(Cli, ValidateDefaultTask) {
   for (const char* task : {"/configs/default.yaml", "/configs/spider_walk.yaml"}) {
     SCOPED_TRACE(task);
-    const Result r = trajopt({"validate", kSource + task});
+    const Result r = run_trajopt({"validate", kSource + task});
     EXPECT_EQ(r.rc, 0) << r.output;
     EXPECT_TRUE(contains(r.output, "valid")) << r.output;
     EXPECT_TRUE(contains(r.output, "18 DOF")) << r.output;
@@ -193,14 +190,14 @@ TEST_F(Cli, UnknownKeyInTask) {
   const std::string text = spider_task(kSource + "/robots/spider.urdf", "\n  dtt: 0.02");
   const std::string path = write("unknown_key.yaml", text);
   const auto [line, col] = where(text, "dtt");
-  const Result r = trajopt({"validate", path});
+  const Result r = run_trajopt({"validate", path});
   EXPECT_EQ(r.rc, 2) << r.output;
   EXPECT_TRUE(contains(r.output, fmt::format("{}:{}:{}", path, line, col))) << "expected " << path << ":" << line
                                                                             << ":" << col << " in\n"
                                                                             << r.output;
   EXPECT_TRUE(contains(r.output, "dtt")) << r.output;
   // run reads the task the same way.
-  const Result run = trajopt({"run", path});
+  const Result run = run_trajopt({"run", path});
   EXPECT_EQ(run.rc, 2) << run.output;
   EXPECT_TRUE(contains(run.output, "dtt")) << run.output;
 }
@@ -210,11 +207,11 @@ TEST_F(Cli, TaskWithMalformedUrdf) {
   const std::string path = write("broken_robot.yaml", spider_task("broken.urdf"));
   for (const char* cmd : {"validate", "inspect", "run"}) {
     SCOPED_TRACE(cmd);
-    const Result r = trajopt({cmd, path});
+    const Result r = run_trajopt({cmd, path});
     EXPECT_EQ(r.rc, 2) << r.output;
     EXPECT_TRUE(contains(r.output, urdf)) << "the message does not name " << urdf << ":\n" << r.output;
   }
-  const Result r = trajopt({"inspect", urdf});
+  const Result r = run_trajopt({"inspect", urdf});
   EXPECT_EQ(r.rc, 2) << r.output;
   EXPECT_TRUE(contains(r.output, urdf + ":")) << r.output;
 }
@@ -223,23 +220,23 @@ TEST_F(Cli, MissingTaskFile) {
   const std::string path = (dir_ / "no_such_task.yaml").string();
   for (const char* cmd : {"validate", "inspect", "run"}) {
     SCOPED_TRACE(cmd);
-    const Result r = trajopt({cmd, path});
+    const Result r = run_trajopt({cmd, path});
     EXPECT_EQ(r.rc, 2) << r.output;
     EXPECT_TRUE(contains(r.output, "no_such_task.yaml")) << r.output;
   }
-  const Result urdf = trajopt({"inspect", (dir_ / "no_such_robot.urdf").string()});
+  const Result urdf = run_trajopt({"inspect", (dir_ / "no_such_robot.urdf").string()});
   EXPECT_EQ(urdf.rc, 2) << urdf.output;
   EXPECT_TRUE(contains(urdf.output, "no_such_robot.urdf")) << urdf.output;
 }
 
 TEST_F(Cli, BadDeviceOptionIsBadInput) {
-  const Result r = trajopt({"run", kSource + "/configs/default.yaml", "--device", "tpu"});
+  const Result r = run_trajopt({"run", kSource + "/configs/default.yaml", "--device", "tpu"});
   EXPECT_EQ(r.rc, 2) << r.output;
   EXPECT_TRUE(contains(r.output, "tpu")) << r.output;
 }
 
 TEST_F(Cli, SetOverrideError) {
-  const Result r = trajopt({"validate", kSource + "/configs/default.yaml", "--set", "horizon.dt=-1"});
+  const Result r = run_trajopt({"validate", kSource + "/configs/default.yaml", "--set", "horizon.dt=-1"});
   EXPECT_EQ(r.rc, 2) << r.output;
   EXPECT_TRUE(contains(r.output, "--set")) << r.output;
   EXPECT_TRUE(contains(r.output, "horizon.dt")) << r.output;
@@ -265,7 +262,7 @@ output: {{directory: {}}}
 
 TEST_F(Cli, CudaAskedForWithoutGpuIsBadInput) {
   const std::string task = write("t.yaml", short_task("t", (dir_ / "out").string()));
-  const Result r = trajopt({"run", task, "--device", "cuda"});
+  const Result r = run_trajopt({"run", task, "--device", "cuda"});
   if (contains(r.output, "on the cuda backend")) GTEST_SKIP() << "a usable GPU is present: the CUDA backend ran";
   EXPECT_EQ(r.rc, 2) << r.output;
   EXPECT_TRUE(contains(r.output, "cuda was asked for")) << r.output;
@@ -274,7 +271,7 @@ TEST_F(Cli, CudaAskedForWithoutGpuIsBadInput) {
 
 TEST_F(Cli, AutoDeviceSaysWhichBackendAndWhy) {
   const std::string task = write("t.yaml", short_task("t", (dir_ / "out").string()));
-  const Result r = trajopt({"run", task, "--device", "auto"});
+  const Result r = run_trajopt({"run", task, "--device", "auto"});
   EXPECT_TRUE(r.rc == 0 || r.rc == 3) << r.output;
   EXPECT_TRUE(contains(r.output, "device auto: using the CPU (") || contains(r.output, "device auto: using the GPU (")) << r.output;
   EXPECT_TRUE(fs::is_regular_file(dir_ / "out" / "result.json"));
@@ -287,7 +284,7 @@ TEST_F(Cli, BatchOfTasksRunsConcurrentlyAndKeepsGoingPastABadOne) {
   std::string bad = short_task("d", (dir_ / "out" / "d").string());
   bad.replace(bad.find("spider.urdf"), 11, "no_such.urdf");
   write("tasks/d_bad.yaml", bad);
-  const Result r = trajopt({"run", (dir_ / "tasks").string(), "--jobs", "2"});
+  const Result r = run_trajopt({"run", (dir_ / "tasks").string(), "--jobs", "2"});
   EXPECT_EQ(r.rc, 2) << "the worst exit code of the batch (a bad task): " << r.output;
   EXPECT_TRUE(contains(r.output, "no_such.urdf")) << r.output;
   EXPECT_TRUE(contains(r.output, "batch: 4 tasks")) << r.output;
@@ -302,7 +299,7 @@ TEST_F(Cli, BatchOfTasksRunsConcurrentlyAndKeepsGoingPastABadOne) {
 TEST_F(Cli, SeedPerturbsTheStartReproducibly) {
   const std::string task = kSource + "/configs/spider_walk.yaml";
   const auto run = [&](const std::string& seed, const std::string& out) {
-    const Result r = trajopt({"-q", "run", task, "--set", "horizon.duration=0.3", "--set", "solver.max_iterations=3",
+    const Result r = run_trajopt({"-q", "run", task, "--set", "horizon.duration=0.3", "--set", "solver.max_iterations=3",
                               "--set", "solver.continuation_stages=1", "--set", "solver.threads=1", "--seed", seed,
                               "--out", (dir_ / out).string()});
     EXPECT_TRUE(r.rc == 0 || r.rc == 3) << r.output;
@@ -314,18 +311,18 @@ TEST_F(Cli, SeedPerturbsTheStartReproducibly) {
   EXPECT_DOUBLE_EQ(a["solver"]["initial_noise"].get<double>(), 0.01);
   EXPECT_EQ(a["frames"], b["frames"]);
   EXPECT_NE(a["frames"], c["frames"]);
-  EXPECT_EQ(trajopt({"run", task, "--seed", "-1"}).rc, 2);
+  EXPECT_EQ(run_trajopt({"run", task, "--seed", "-1"}).rc, 2);
 }
 
 TEST_F(Cli, BatchMatchesSingleRuns) {
   // Solving tasks side by side must not change any of them: same objective as alone.
   const std::string a = write("a.yaml", short_task("a", (dir_ / "alone").string()));
-  const Result alone = trajopt({"run", a});
+  const Result alone = run_trajopt({"run", a});
   ASSERT_TRUE(alone.rc == 0 || alone.rc == 3) << alone.output;
   write("b.yaml", short_task("b", (dir_ / "batch_b").string()));
   write("c.yaml", short_task("c", (dir_ / "batch_c").string()));
   const std::string a2 = write("a2.yaml", short_task("a", (dir_ / "batch_a").string()));
-  const Result batch = trajopt({"run", a2, (dir_ / "b.yaml").string(), (dir_ / "c.yaml").string(), "--jobs", "3"});
+  const Result batch = run_trajopt({"run", a2, (dir_ / "b.yaml").string(), (dir_ / "c.yaml").string(), "--jobs", "3"});
   ASSERT_TRUE(batch.rc == 0 || batch.rc == 3) << batch.output;
   const auto objective = [](const fs::path& dir) {
     std::ifstream in(dir / "result.json");

@@ -26,15 +26,11 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-const std::string kExe = TRAJOPT_TRAJOPT_EXE;
 const std::string kSource = TRAJOPT_SOURCE_DIR;
 
 using Result = trajopt::testing::CliResult;
 
-// Runs the trajopt executable with `args`; stdout only when `with_stderr` is false.
-Result trajopt(const std::vector<std::string>& args, bool with_stderr = true) {
-  return trajopt::testing::run_program(kExe, args, with_stderr);
-}
+using trajopt::testing::run_trajopt;  // stdout only when its with_stderr is false
 
 bool contains(const std::string& s, const std::string& needle) { return s.find(needle) != std::string::npos; }
 
@@ -59,7 +55,7 @@ solver: {{max_iterations: 3, continuation_stages: 1, device: cpu}}
 output: {{directory: {}}}
 )",
                                                   kSource, (dir_ / "out").string());
-    const Result run = trajopt({"run", (dir_ / "t.yaml").string()});
+    const Result run = run_trajopt({"run", (dir_ / "t.yaml").string()});
     ASSERT_TRUE(run.rc == 0 || run.rc == 3) << run.output;
   }
   static void TearDownTestSuite() {
@@ -75,7 +71,7 @@ output: {{directory: {}}}
 fs::path ReportCli::dir_;
 
 TEST_F(ReportCli, JsonFiguresMatchTheResult) {
-  const Result r = trajopt({"report", (dir_ / "out").string(), "--json"}, false);
+  const Result r = run_trajopt({"report", (dir_ / "out").string(), "--json"}, false);
   ASSERT_EQ(r.rc, 0) << r.output;
   const json rep = json::parse(r.output);
   const json res = read_json(dir_ / "out" / "result.json");
@@ -114,7 +110,7 @@ TEST_F(ReportCli, JsonFiguresMatchTheResult) {
 
 // What `run` stores in result.json (validity_report_json) is what `report --json` prints.
 TEST_F(ReportCli, LibraryJsonEqualsCliJson) {
-  const Result r = trajopt({"report", (dir_ / "out").string(), "--json"}, false);
+  const Result r = run_trajopt({"report", (dir_ / "out").string(), "--json"}, false);
   ASSERT_EQ(r.rc, 0) << r.output;
   const trajopt::ResultSetup rs = trajopt::load_result_setup((dir_ / "out").string());
   const json lib = trajopt::validity_report_json(rs.setup, trajopt::result_trajectory(rs));
@@ -123,7 +119,7 @@ TEST_F(ReportCli, LibraryJsonEqualsCliJson) {
 
 TEST_F(ReportCli, TextTableGaitRowsAndPng) {
   const fs::path png = dir_ / "gait.png";
-  const Result r = trajopt({"report", (dir_ / "out" / "result.json").string(), "--gait-png", png.string()});
+  const Result r = run_trajopt({"report", (dir_ / "out" / "result.json").string(), "--gait-png", png.string()});
   ASSERT_EQ(r.rc, 0) << r.output;
   for (const char* word : {"root force residual", "max penetration", "max slip", "peak |torque|", "energy", "Gait",
                            "Thresholds", "FL_foot"})
@@ -135,11 +131,11 @@ TEST_F(ReportCli, TextTableGaitRowsAndPng) {
 }
 
 TEST_F(ReportCli, BadInputIsExitCode2) {
-  const Result missing = trajopt({"report", (dir_ / "nope.json").string()});
+  const Result missing = run_trajopt({"report", (dir_ / "nope.json").string()});
   EXPECT_EQ(missing.rc, 2) << missing.output;
   EXPECT_TRUE(contains(missing.output, "nope.json")) << missing.output;
   std::ofstream(dir_ / "broken.json") << "{\"schema_version\": 1, \"task\": {}}";
-  const Result broken = trajopt({"report", (dir_ / "broken.json").string()});
+  const Result broken = run_trajopt({"report", (dir_ / "broken.json").string()});
   EXPECT_EQ(broken.rc, 2) << broken.output;
   EXPECT_TRUE(contains(broken.output, "task.source")) << broken.output;
 }

@@ -4,11 +4,8 @@
 // InputErrors naming file, line, column or key; and `trajopt simulate` end to end, closing the
 // loop through its own trajectory.csv.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
-#include <array>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -20,6 +17,7 @@
 #include "io/input_error.hpp"
 #include "io/result_reader.hpp"
 #include "io/result_writer.hpp"
+#include "cli_support.hpp"
 #include "io/task_setup.hpp"
 #include "test_support.hpp"
 
@@ -237,33 +235,9 @@ TEST_F(ResultIo, ForeignOrBrokenResultsAreInputErrors) {
 }
 
 // ---- `trajopt simulate` end to end ---------------------------------------------------------
-struct CmdResult {
-  int rc = -1;
-  std::string output;
-};
-
-CmdResult trajopt_cmd(const std::vector<std::string>& args) {
-  std::string cmd = "'" + std::string(TRAJOPT_TRAJOPT_EXE) + "'";
-  for (const std::string& a : args) {
-    cmd += " '";
-    cmd += a;
-    cmd += "'";
-  }
-  cmd += " 2>&1";
-  CmdResult r;
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (!pipe) return r;
-  std::array<char, 4096> buf{};
-  size_t n = 0;
-  while ((n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0) r.output.append(buf.data(), n);
-  const int status = pclose(pipe);
-  if (status != -1 && WIFEXITED(status)) r.rc = WEXITSTATUS(status);
-  return r;
-}
-
 TEST_F(ResultIo, SimulateCommandWritesAndClosesTheLoop) {
   const fs::path a = dir_ / "hold", b = dir_ / "replay";
-  CmdResult r = trajopt_cmd({"simulate", task_, "--hold", "--out", a.string()});
+  testing::CliResult r = testing::run_trajopt({"simulate", task_, "--hold", "--out", a.string()});
   ASSERT_EQ(r.rc, 0) << r.output;
   EXPECT_NE(r.output.find("simulated 61 frames"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("max penetration"), std::string::npos) << r.output;
@@ -274,7 +248,7 @@ TEST_F(ResultIo, SimulateCommandWritesAndClosesTheLoop) {
   EXPECT_EQ(doc["solver"]["history"]["iterations"].size(), 61u);
 
   // Replaying its trajectory.csv as a torque table reproduces the motion.
-  r = trajopt_cmd({"simulate", task_, "--torques", (a / "trajectory.csv").string(), "--out", b.string()});
+  r = testing::run_trajopt({"simulate", task_, "--torques", (a / "trajectory.csv").string(), "--out", b.string()});
   ASSERT_EQ(r.rc, 0) << r.output;
   const TaskSetup s = load_task_setup(task_);
   const Eigen::MatrixXd Xa = read_result_configurations((a / "result.json").string(), s.model).X;
@@ -282,7 +256,7 @@ TEST_F(ResultIo, SimulateCommandWritesAndClosesTheLoop) {
   EXPECT_LT((Xa - Xb).cwiseAbs().maxCoeff(), 1e-8);
 
   // Zero torques into the task's own output.directory, with --duration and --set.
-  r = trajopt_cmd({"simulate", task_, "--duration", "0.1", "--set", "horizon.dt=0.01"});
+  r = testing::run_trajopt({"simulate", task_, "--duration", "0.1", "--set", "horizon.dt=0.01"});
   ASSERT_EQ(r.rc, 0) << r.output;
   EXPECT_NE(r.output.find("simulated 11 frames"), std::string::npos) << r.output;
   EXPECT_TRUE(fs::exists(dir_ / "default_out" / "trajectory.csv"));
@@ -293,14 +267,14 @@ TEST_F(ResultIo, SimulateCommandWritesAndClosesTheLoop) {
 // another dt is refused (its start velocity would be wrong).
 TEST_F(ResultIo, SimulateStartsFromAResultsFirstTwoFrames) {
   const fs::path a = dir_ / "hold", b = dir_ / "continued";
-  CmdResult r = trajopt_cmd({"simulate", task_, "--hold", "--out", a.string()});
+  testing::CliResult r = testing::run_trajopt({"simulate", task_, "--hold", "--out", a.string()});
   ASSERT_EQ(r.rc, 0) << r.output;
   nlohmann::json doc = nlohmann::json::parse(slurp(a / "result.json"));
   nlohmann::json& frames = doc["frames"];
   ASSERT_EQ(frames.size(), 61u);
   frames.erase(frames.begin(), frames.begin() + 10);  // frames 10.. of the hold become 0..
   const std::string start = write("start.json", doc.dump());
-  r = trajopt_cmd({"simulate", task_, "--hold", "--start", start, "--duration", "0.1", "--out", b.string()});
+  r = testing::run_trajopt({"simulate", task_, "--hold", "--start", start, "--duration", "0.1", "--out", b.string()});
   ASSERT_EQ(r.rc, 0) << r.output;
   const TaskSetup s = load_task_setup(task_);
   const Eigen::MatrixXd Xa = read_result_configurations((a / "result.json").string(), s.model).X;
@@ -311,24 +285,24 @@ TEST_F(ResultIo, SimulateStartsFromAResultsFirstTwoFrames) {
 
   doc["dt"] = 2.0 * doc["dt"].get<double>();
   const std::string other = write("other_dt.json", doc.dump());
-  r = trajopt_cmd({"simulate", task_, "--hold", "--start", other, "--out", b.string()});
+  r = testing::run_trajopt({"simulate", task_, "--hold", "--start", other, "--out", b.string()});
   EXPECT_EQ(r.rc, 2) << r.output;
   EXPECT_NE(r.output.find("dt"), std::string::npos) << r.output;
 }
 
 TEST_F(ResultIo, SimulateCommandExitCodes) {
   const std::string unknown = write("unknown.csv", "FL_kne\n1\n");
-  CmdResult r = trajopt_cmd({"simulate", task_, "--torques", unknown, "--out", (dir_ / "x").string()});
+  testing::CliResult r = testing::run_trajopt({"simulate", task_, "--torques", unknown, "--out", (dir_ / "x").string()});
   EXPECT_EQ(r.rc, 2) << r.output;
   EXPECT_NE(r.output.find("unknown column 'FL_kne'"), std::string::npos) << r.output;
-  r = trajopt_cmd({"simulate", task_, "--torques", unknown, "--hold"});
+  r = testing::run_trajopt({"simulate", task_, "--torques", unknown, "--hold"});
   EXPECT_EQ(r.rc, 2) << r.output;
-  r = trajopt_cmd({"simulate", task_, "--duration", "0.0123"});
+  r = testing::run_trajopt({"simulate", task_, "--duration", "0.0123"});
   EXPECT_EQ(r.rc, 2) << r.output;
   EXPECT_NE(r.output.find("--duration"), std::string::npos) << r.output;
-  r = trajopt_cmd({"simulate", (dir_ / "nope.yaml").string()});
+  r = testing::run_trajopt({"simulate", (dir_ / "nope.yaml").string()});
   EXPECT_EQ(r.rc, 2) << r.output;
-  r = trajopt_cmd({"simulate", task_, "--kp", "50"});
+  r = testing::run_trajopt({"simulate", task_, "--kp", "50"});
   EXPECT_EQ(r.rc, 2) << r.output;
 }
 

@@ -21,15 +21,11 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const std::string kExe = TRAJOPT_TRAJOPT_EXE;
 const std::string kSource = TRAJOPT_SOURCE_DIR;
 
 using Result = trajopt::testing::CliResult;
 
-// Runs the trajopt executable with `args`; stdout only when `with_stderr` is false.
-Result trajopt(const std::vector<std::string>& args, bool with_stderr = true) {
-  return trajopt::testing::run_program(kExe, args, with_stderr);
-}
+using trajopt::testing::run_trajopt;  // stdout only when its with_stderr is false
 
 std::vector<std::string> frames_in(const fs::path& dir) {
   std::vector<std::string> out;
@@ -45,7 +41,7 @@ class RenderCli : public ::testing::Test {
     dir_ = fs::path(::testing::TempDir()) / ("render_cli_" + std::to_string(::getpid()));
     fs::remove_all(dir_);
     // A short simulated motion: 0.3 s of the quadruped holding its pose.
-    const Result r = trajopt({"-q", "simulate", kSource + "/configs/quadruped_trot.yaml", "--hold", "--duration", "0.3",
+    const Result r = run_trajopt({"-q", "simulate", kSource + "/configs/quadruped_trot.yaml", "--hold", "--duration", "0.3",
                               "--out", (dir_ / "sim").string()});
     ASSERT_EQ(r.rc, 0) << r.output;
   }
@@ -55,7 +51,7 @@ fs::path RenderCli::dir_;
 
 TEST_F(RenderCli, WritesNumberedFramesAtTheRequestedRateAndSize) {
   const fs::path out = dir_ / "frames_a";
-  const Result r = trajopt({"render", (dir_ / "sim" / "result.json").string(), "--out", out.string(), "--fps", "10",
+  const Result r = run_trajopt({"render", (dir_ / "sim" / "result.json").string(), "--out", out.string(), "--fps", "10",
                             "--size", "160x90", "--overlays", "all", "--camera", "side"});
   ASSERT_EQ(r.rc, 0) << r.output;
   // 0.3 s at 10 fps: t = 0, 0.1, 0.2, 0.3.
@@ -68,7 +64,7 @@ TEST_F(RenderCli, WritesNumberedFramesAtTheRequestedRateAndSize) {
 }
 
 TEST_F(RenderCli, DefaultsToFramesBesideTheResultAndAcceptsItsFolder) {
-  const Result r = trajopt({"-q", "render", (dir_ / "sim").string(), "--fps", "5", "--size", "64x36"});
+  const Result r = run_trajopt({"-q", "render", (dir_ / "sim").string(), "--fps", "5", "--size", "64x36"});
   ASSERT_EQ(r.rc, 0) << r.output;
   EXPECT_EQ(frames_in(dir_ / "sim" / "frames").size(), 2u);  // t = 0 and 0.2 s
 }
@@ -88,14 +84,14 @@ TEST_F(RenderCli, BadOptionsAndFilesExitWithTwo) {
       {{"render", (dir_ / "absent.json").string()}, "absent.json"},
   };
   for (const Case& c : cases) {
-    const Result r = trajopt(c.args);
+    const Result r = run_trajopt(c.args);
     EXPECT_EQ(r.rc, 2) << c.args.back() << ": " << r.output;
     EXPECT_NE(r.output.find(c.says), std::string::npos) << r.output;
   }
   // A JSON file that is not a result: the missing key is named.
   const std::string bogus = (dir_ / "bogus.json").string();
   std::ofstream(bogus) << R"({"schema_version": 1, "task": {}})";
-  const Result r = trajopt({"render", bogus});
+  const Result r = run_trajopt({"render", bogus});
   EXPECT_EQ(r.rc, 2) << r.output;
   EXPECT_NE(r.output.find("task.robot"), std::string::npos) << r.output;
 }
@@ -103,7 +99,7 @@ TEST_F(RenderCli, BadOptionsAndFilesExitWithTwo) {
 TEST_F(RenderCli, RunRendersWhenTheTaskAsksForIt) {
   // A very short, unconverged solve of the default task: what matters is that the frames come.
   const fs::path out = dir_ / "run";
-  const Result r = trajopt({"-q", "run", kSource + "/configs/default.yaml", "--out", out.string(), "--set",
+  const Result r = run_trajopt({"-q", "run", kSource + "/configs/default.yaml", "--out", out.string(), "--set",
                             "horizon.duration=0.2", "--set", "solver.max_iterations=2", "--set",
                             "solver.continuation_stages=1", "--set", "output.render.enabled=true", "--set",
                             "output.render.width=64", "--set", "output.render.height=36", "--set",
@@ -111,7 +107,7 @@ TEST_F(RenderCli, RunRendersWhenTheTaskAsksForIt) {
   ASSERT_TRUE(r.rc == 0 || r.rc == 3) << r.output;
   EXPECT_EQ(frames_in(out / "frames").size(), 3u);  // t = 0, 0.1, 0.2 s
   // Rendering stays off unless asked.
-  const Result off = trajopt({"-q", "run", kSource + "/configs/default.yaml", "--out", (dir_ / "run_off").string(),
+  const Result off = run_trajopt({"-q", "run", kSource + "/configs/default.yaml", "--out", (dir_ / "run_off").string(),
                               "--set", "horizon.duration=0.2", "--set", "solver.max_iterations=1", "--set",
                               "solver.continuation_stages=1"});
   ASSERT_TRUE(off.rc == 0 || off.rc == 3) << off.output;
@@ -125,11 +121,11 @@ TEST_F(RenderCli, TaskRenderSettingsAreChecked) {
            {"output.render.overlays=arrows", "output.render.overlays"},
            {"output.render.width=8", "output.render.width"},
            {"output.render.fpss=3", "fpss"}}) {
-    const Result r = trajopt({"validate", task, "--set", set});
+    const Result r = run_trajopt({"validate", task, "--set", set});
     EXPECT_EQ(r.rc, 2) << set << ": " << r.output;
     EXPECT_NE(r.output.find(says), std::string::npos) << r.output;
   }
-  const Result ok = trajopt({"validate", task, "--set", "output.render.overlays=forces,com", "--set",
+  const Result ok = run_trajopt({"validate", task, "--set", "output.render.overlays=forces,com", "--set",
                              "output.render.camera=top"});
   EXPECT_EQ(ok.rc, 0) << ok.output;
 }
