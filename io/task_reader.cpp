@@ -644,7 +644,7 @@ SolverSpec read_solver(const Reader& r, const Entry& e) {
   const Map m(r, e,
               {"max_iterations", "tol_constraint", "tol_stationarity", "tol_relative_decrease", "initial_damping",
                "device", "threads", "warm_start", "seed", "initial_noise", "continuation_stages",
-               "continuation_factor"});
+               "continuation_factor", "dynamics_constraint"});
   SolverSpec s;
   if (const Entry* x = m.find("max_iterations")) s.max_iterations = int_at_least(r, *x, 0);
   if (const Entry* x = m.find("tol_constraint")) s.tol_constraint = non_negative(r, *x);
@@ -671,6 +671,10 @@ SolverSpec read_solver(const Reader& r, const Entry& e) {
   if (const Entry* x = m.find("continuation_factor")) {
     s.continuation_factor = non_negative(r, *x);
     if (s.continuation_factor < 1.0) r.fail_value(*x, "the continuation factor must be at least 1");
+  }
+  if (const Entry* x = m.find("dynamics_constraint")) {
+    s.dynamics_constraint =
+        choice<ConstraintForm>(r, *x, {{"per_frame", ConstraintForm::PerFrame}, {"galerkin", ConstraintForm::Galerkin}});
   }
   return s;
 }

@@ -2,7 +2,8 @@
 // The Gauss-Newton KKT system of method.md section 6 in compact SBT storage:
 //   [ H + gamma D   A^T      ] [ dc     ]     [ b ]
 //   [ A            -delta I  ] [ lambda ] = - [ C ]
-// with H = S^T (J^T J) S, b = S^T J^T r, A = S^T dCx/dX S, interleaved control point by
+// with H = S^T (J^T J) S, b = S^T J^T r, A = dCx/dX S per frame (or S^T dCx/dX S, Galerkin),
+// in the rows constraint_layout.hpp gives them, interleaved control point by
 // control point and grouped four to a block (seed Figure 3). Every block is computed
 // independently from the frames that touch its control points: the loop over block rows is the
 // data-parallel dimension a GPU kernel mirrors.

@@ -45,6 +45,7 @@ TrajectoryProblem build_problem(const ProblemInputs& in) {
   const int F = task.horizon.num_frames();
   p.spline = CubicBSpline(F, CubicBSpline::spans_for(F, task.horizon.frames_per_span));
   p.constrained = robot.base == BaseType::Floating;
+  p.layout = make_constraint_layout(p.spline, task.solver.dynamics_constraint);
   p.threads = task.solver.threads;
   const double dt = task.horizon.dt;
 

@@ -42,12 +42,19 @@ void evaluate_problem(const TrajectoryProblem& p, const Eigen::MatrixXd& C, Prob
     for (int t = 0; t < T; ++t) out.term_values[static_cast<size_t>(t)] += tv[static_cast<size_t>(i) * static_cast<size_t>(T) + static_cast<size_t>(t)];
   for (double v : out.term_values) out.f += v;
 
-  // Galerkin constraints C_j = sum_{i >= 2} S_ij FD_i[root rows].
+  // Constraints: per frame, C_j[slot] = FD_i[root rows] for the frames j owns; Galerkin,
+  // C_j = sum_{i >= 2} S_ij FD_i[root rows].
+  const int nr = p.wrench_rows();
   out.Cg.setZero(nc, Z);
   if (nc > 0) {
     for (int i = 2; i < F; ++i) {
+      if (p.layout.form == ConstraintForm::PerFrame) {
+        const auto fi = static_cast<size_t>(i);
+        out.Cg.col(p.layout.owner[fi]).segment(p.layout.slot[fi] * nr, nr) = out.dyn.FD.col(i).head(nr);
+        continue;
+      }
       const auto& w = p.spline.weights(i);
-      for (int q = 0; q < 4; ++q) out.Cg.col(p.spline.first(i) + q) += w[static_cast<size_t>(q)] * out.dyn.FD.col(i).head(nc);
+      for (int q = 0; q < 4; ++q) out.Cg.col(p.spline.first(i) + q) += w[static_cast<size_t>(q)] * out.dyn.FD.col(i).head(nr);
     }
   }
   out.c_inf = nc > 0 ? out.Cg.cwiseAbs().maxCoeff() : 0.0;

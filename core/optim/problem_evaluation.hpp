@@ -20,7 +20,7 @@ struct ProblemEvaluation {
   int m = 0;                              // residual rows per frame
   Eigen::MatrixXd r;                      // m x F (columns 0, 1 zero)
   std::vector<double> Jr;                 // per frame m x 3n, column-major
-  Eigen::MatrixXd Cg;                     // nc x Z Galerkin constraints
+  Eigen::MatrixXd Cg;                     // nc x Z constraints, per control point (constraint_layout.hpp)
   double f = 0.0;                         // 1/2 sum |r_i|^2
   double c_inf = 0.0, c_l1 = 0.0;         // norms of Cg [N, N m]
   std::vector<double> term_values;        // 1/2 sum |r|^2 per term

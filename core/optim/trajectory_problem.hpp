@@ -4,9 +4,9 @@
 // layout of the interleaved KKT system (seed Figure 3).
 //
 // Unknowns: control points c_j (n each, j = 0..Z-1); c_0, c_1 fixed by the start state and,
-// with a final state, c_{Z-2}, c_{Z-1}. Constraints (floating base): per control point the
-// Galerkin projection C_j = sum_{i>=2} S_ij FD_i[root rows] (n_c = 6 each). KKT unknowns are
-// interleaved control point by control point, [dc_j; lambda_j], b = n + n_c, and grouped four
+// with a final state, c_{Z-2}, c_{Z-1}. Constraints (floating base): the root rows of FD_i,
+// per frame or Galerkin-projected (constraint_layout.hpp), n_c rows per control point. KKT
+// unknowns are interleaved control point by control point, [dc_j; lambda_j], b = n + n_c, and grouped four
 // control points to a block, so the KKT matrix is SBT(4 b) with ceil(Z/4) diagonal blocks
 // (padding control points are pinned).
 #include <Eigen/Core>
@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "core/dynamics/dynamics_model.hpp"
+#include "core/optim/constraint_layout.hpp"
 #include "core/optim/residual_term.hpp"
 #include "core/optim/spline.hpp"
 
@@ -26,10 +27,12 @@ struct TrajectoryProblem {
   Eigen::MatrixXd C0;                     // n x Z initial control points (boundary ones final)
   std::vector<char> fixed;                // per control point: pinned to its C0 value
   bool constrained = true;                // floating base: the root wrench constraints exist
+  ConstraintLayout layout;                // how the per-frame root rows become constraints
   int threads = 0;
 
   [[nodiscard]] int n() const { return dynamics.robot->num_coords(); }
-  [[nodiscard]] int nc() const { return constrained ? dynamics.robot->num_root() : 0; }
+  [[nodiscard]] int wrench_rows() const { return constrained ? dynamics.robot->num_root() : 0; }  // n_r per frame
+  [[nodiscard]] int nc() const { return wrench_rows() * layout.slots; }  // constraint rows per control point
   [[nodiscard]] int num_control_points() const { return spline.num_control_points(); }
   [[nodiscard]] int num_frames() const { return spline.num_frames(); }
   [[nodiscard]] int residual_rows() const;          // rows of r_i, all terms

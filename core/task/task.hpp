@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "core/model/robot_model.hpp"
+#include "core/optim/constraint_form.hpp"
 
 namespace trajopt {
 
@@ -135,6 +136,7 @@ struct SolverSpec {
   // warm-started from the last, so the final stage uses the task's own values.
   int continuation_stages = 3;
   double continuation_factor = 2.5;
+  ConstraintForm dynamics_constraint = ConstraintForm::PerFrame;  // per_frame or galerkin
 };
 
 struct RenderSpec {

@@ -24,11 +24,21 @@ __global__ void galerkin_kernel(const double* __restrict__ FD, const int* __rest
                                 int n, int nc, int Z, double* __restrict__ Cg) {
   const int e = blockIdx.x * blockDim.x + threadIdx.x;
   if (e >= nc * Z) return;
-  const int j = e / nc, a = e % nc;
+  const int j = e / nc, a = e % nc;  // Galerkin: nc = the root rows
   double acc = 0.0;
   for (int i = lo[j]; i < hi[j]; ++i)
     acc = __dadd_rn(acc, __dmul_rn(w[4 * i + (j - first[i])], FD[static_cast<size_t>(i) * n + a]));
   Cg[e] = acc;
+}
+
+// Per-frame constraints (constraint_layout.hpp): Cg[owner(i)][slot(i) nr + a] = FD_i[a], one
+// thread per (frame i >= 2, root row a); empty slots stay 0 (Cg is cleared first).
+__global__ void per_frame_kernel(const double* __restrict__ FD, const int* __restrict__ owner,
+                                 const int* __restrict__ slot, int n, int nr, int nc, int F, double* __restrict__ Cg) {
+  const int e = blockIdx.x * blockDim.x + threadIdx.x;
+  if (e >= nr * (F - 2)) return;
+  const int i = 2 + e / nr, a = e % nr;
+  Cg[static_cast<size_t>(owner[i]) * nc + static_cast<size_t>(slot[i]) * nr + a] = FD[static_cast<size_t>(i) * n + a];
 }
 
 struct MaxOp {
@@ -69,11 +79,12 @@ __global__ void __launch_bounds__(kSummaryThreads) summary_kernel(const double* 
 }  // namespace
 
 struct DeviceEvaluation::Impl {
-  int n = 0, F = 0, Z = 0, nc = 0, m = 0, T = 0;
+  int n = 0, F = 0, Z = 0, nc = 0, m = 0, T = 0, nr = 0;
+  bool per_frame = false;
   DeviceSpline spline;
   TermTable table;
   DeviceBuffer<DeviceTerm> terms;
-  DeviceBuffer<int> row_term, tasks, aux_i, coord_link, parent, galerkin_lo, galerkin_hi;
+  DeviceBuffer<int> row_term, tasks, aux_i, coord_link, parent, galerkin_lo, galerkin_hi, owner, slot;
   DeviceBuffer<double> aux_d, mass, first_moment;
   DeviceBuffer<double> X, r, Jr, tv, Cg, scalars;
   double* host_scalars = nullptr;  // pinned, 3 + T
@@ -86,6 +97,8 @@ struct DeviceEvaluation::Impl {
     F = p.num_frames();
     Z = p.num_control_points();
     nc = p.nc();
+    nr = p.wrench_rows();
+    per_frame = p.layout.form == ConstraintForm::PerFrame;
     m = table.m;
     T = static_cast<int>(table.terms.size());
     const auto upload = [](auto& buf, const auto& v) {
@@ -101,6 +114,10 @@ struct DeviceEvaluation::Impl {
     upload(parent, table.parent);
     upload(mass, table.mass);
     upload(first_moment, table.first_moment);
+    if (per_frame && nc > 0) {
+      upload(owner, p.layout.owner);
+      upload(slot, p.layout.slot);
+    }
     // Frames whose spline row touches control point j: first(i) <= j <= first(i) + 3, i >= 2
     // (first is non-decreasing in i, so they are consecutive).
     std::vector<int> lo(static_cast<size_t>(Z), F), hi(static_cast<size_t>(Z), F);
@@ -167,10 +184,16 @@ struct DeviceEvaluation::Impl {
     a.term_values = tv.data();
     a.derivatives = derivatives;
     launch_frame_residuals(a, s);
-    if (nc > 0) {
+    if (nc > 0 && per_frame) {
+      const int threads = 128, total = nr * (F - 2);
+      Cg.set_zero(s);
+      per_frame_kernel<<<(total + threads - 1) / threads, threads, 0, s>>>(dyn.FD, owner.data(), slot.data(), n, nr,
+                                                                           nc, F, Cg.data());
+      TRAJOPT_CUDA_CHECK_LAUNCH();
+    } else if (nc > 0) {
       const int threads = 128, total = nc * Z;
       galerkin_kernel<<<(total + threads - 1) / threads, threads, 0, s>>>(dyn.FD, spline.first(), spline.weights(),
-                                                                          galerkin_lo.data(), galerkin_hi.data(), n, nc,
+                                                                          galerkin_lo.data(), galerkin_hi.data(), n, nr,
                                                                           Z, Cg.data());
       TRAJOPT_CUDA_CHECK_LAUNCH();
     }

@@ -25,12 +25,16 @@ constexpr int kSummaries = 6;            // b^T dc, |dc|_inf, |lambda|_inf, stat
 // The problem's shape and spline as the kernels read them (device pointers).
 struct Shape {
   int n, nc, b, B, D, Z, F, m;
+  int nr;             // root rows per frame; nc = nr x slots
+  bool per_frame;     // constraint_layout.hpp: per-frame rows (else Galerkin)
   const int* first;   // F: the first control point of spline row i
   const double* w;    // 4 F: its weights
   const int* base;    // F: control point of frame i's slot 0, first(i-2) (i >= 2)
   const int* lo;      // 4 D: first frame whose residual touches control point j (lo > hi: none)
   const int* hi;      // 4 D: last such frame
   const int* pinned;  // 4 D: fixed boundary point or padding
+  const int* own_first;  // Z: per frame, the first frame control point j owns (its slot 0)
+  const int* owned;      // Z: per frame, how many frames j owns
 };
 
 // S_ij: the weight of control point j in frame i (0 outside its 4-point support).
@@ -88,10 +92,22 @@ __device__ double g_entry(const Shape& s, const double* G, int j, int a) {
   return sum;
 }
 
-// A_jk[a, c] = sum_{i >= 2} S_ij (sum_s S_{i-s,k} D_{i,s})[a, c]: row lambda_j, column dc_k, in
-// the order of assemble_kkt's constraint_block and projected_constraint.
+// A_jk[a, c]: row lambda_j, column dc_k, in the order of assemble_kkt's constraint_block and
+// projected_constraint. Per frame: (sum_s S_{i-s,k} D_{i,s})[a mod nr, c] for the frame i in j's
+// slot a / nr (0 for an empty slot); Galerkin: sum_{i >= 2} S_ij (sum_s S_{i-s,k} D_{i,s})[a, c].
 __device__ double a_entry(const Shape& s, const double* Dyn, int j, int k, int a, int c) {
   const size_t nn = static_cast<size_t>(s.n) * s.n;
+  if (s.per_frame) {
+    const int q = a / s.nr, row = a % s.nr;
+    if (q >= s.owned[j]) return 0.0;
+    const int i = s.own_first[j] + q;
+    double aj = 0.0;
+    for (int t = 0; t < 3; ++t) {
+      const double wt = basis(s, i - t, k);
+      if (wt != 0.0) aj = mul_add(aj, wt, Dyn[(static_cast<size_t>(i) * 3 + t) * nn + static_cast<size_t>(c) * s.n + row]);
+    }
+    return aj;
+  }
   double acc = 0.0;
   for (int i = max(2, s.lo[j]); i <= s.hi[j]; ++i) {
     const double w = basis(s, i, j);
@@ -133,7 +149,9 @@ __device__ double diag_entry(const Shape& s, const double* G, const double* Dyn,
   if (p >= s.Z || q >= s.Z) return (!row_dc && !col_dc && p == q && a == c) ? -1.0 : 0.0;  // padding
   if (!row_dc && col_dc) return a_entry(s, Dyn, p, q, a - n, c);
   if (row_dc && !col_dc) return a_entry(s, Dyn, q, p, c - n, a);
-  return (p == q && a == c) ? -delta : 0.0;
+  if (p != q || a != c) return 0.0;
+  // An empty per-frame slot pins its multiplier to 0.
+  return s.per_frame && (a - n) / s.nr >= s.owned[p] ? -1.0 : -delta;
 }
 
 // Entry (p a, q c) of the sub-diagonal block below: p in block Jb, q in block Jb - 1.
@@ -263,8 +281,9 @@ unsigned blocks_for(long count) { return static_cast<unsigned>((count + kThreads
 }  // namespace
 
 struct DeviceKkt::Impl {
-  int n = 0, nc = 0, b = 0, B = 0, D = 0, Z = 0, F = 0, m = -1;
-  DeviceBuffer<int> first, base, lo, hi, pinned;
+  int n = 0, nc = 0, b = 0, B = 0, D = 0, Z = 0, F = 0, m = -1, nr = 0;
+  bool per_frame = false;
+  DeviceBuffer<int> first, base, lo, hi, pinned, own_first, owned;
   DeviceBuffer<double> w;
   DeviceBuffer<double> P, G;                       // per frame [J-hat, r] and its Gram matrix
   DeviceBuffer<double> K, rhs, gradient, damping;  // the system
@@ -282,7 +301,9 @@ struct DeviceKkt::Impl {
   }
 
   [[nodiscard]] Shape shape() const {
-    return Shape{n, nc, b, B, D, Z, F, m, first.data(), w.data(), base.data(), lo.data(), hi.data(), pinned.data()};
+    return Shape{n,           nc,       b,         B,         D,         Z,           F,
+                 m,           nr,       per_frame, first.data(), w.data(), base.data(), lo.data(),
+                 hi.data(),   pinned.data(), own_first.data(), owned.data()};
   }
 
   // Per-frame buffers for m residual rows.
@@ -300,6 +321,8 @@ DeviceKkt::DeviceKkt(const TrajectoryProblem& p) : impl_(std::make_unique<Impl>(
   Impl& s = *impl_;
   s.n = p.n();
   s.nc = p.nc();
+  s.nr = p.wrench_rows();
+  s.per_frame = p.layout.form == ConstraintForm::PerFrame && s.nc > 0;
   s.b = p.point_block();
   s.B = p.kkt_block();
   s.D = p.kkt_blocks();
@@ -337,6 +360,17 @@ DeviceKkt::DeviceKkt(const TrajectoryProblem& p) : impl_(std::make_unique<Impl>(
   s.lo.upload(lo.data(), lo.size());
   s.hi.upload(hi.data(), hi.size());
   s.pinned.upload(pinned.data(), pinned.size());
+  // The frames each control point owns (constraint_layout.hpp): consecutive, slot order.
+  std::vector<int> own_first(static_cast<size_t>(s.Z), 0), owned(static_cast<size_t>(s.Z), 0);
+  if (s.per_frame)
+    for (int i = 2; i < s.F; ++i) {
+      const auto j = static_cast<size_t>(p.layout.owner[static_cast<size_t>(i)]);
+      if (p.layout.slot[static_cast<size_t>(i)] != owned[j] || (owned[j] > 0 && own_first[j] + owned[j] != i))
+        throw std::invalid_argument("DeviceKkt: the frames of control point " + std::to_string(j) + " are not consecutive");
+      if (owned[j]++ == 0) own_first[j] = i;
+    }
+  s.own_first.upload(own_first.data(), own_first.size());
+  s.owned.upload(owned.data(), owned.size());
 
   const auto system = static_cast<size_t>(s.D) * static_cast<size_t>(s.B);
   s.K.resize((2 * static_cast<size_t>(s.D) - 1) * static_cast<size_t>(s.B) * static_cast<size_t>(s.B));

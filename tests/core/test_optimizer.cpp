@@ -6,6 +6,8 @@
 
 #include <Eigen/Dense>
 #include <random>
+#include <string>
+#include <tuple>
 
 #include "core/linalg/block_cyclic_reduction.hpp"
 #include "core/linalg/iterative_refinement.hpp"
@@ -27,10 +29,12 @@ struct SmallProblem {
 
 // with_final: the end pose pinned too. rough: the spider stands on a bicubic height map (curved:
 // the contact terms' normals vary with the point) instead of flat ground.
-std::unique_ptr<SmallProblem> make_small_problem(bool with_final, bool rough = false) {
+std::unique_ptr<SmallProblem> make_small_problem(bool with_final, bool rough = false,
+                                                ConstraintForm form = ConstraintForm::PerFrame) {
   auto sp = std::make_unique<SmallProblem>();
   sp->robot = load_robot(testing::source_dir() + "/robots/spider.urdf", BaseType::Floating);
   Task& t = sp->task;
+  t.solver.dynamics_constraint = form;
   t.horizon.duration = 0.2;
   t.horizon.dt = 0.01;
   t.horizon.frames_per_span = 2;
@@ -158,10 +162,48 @@ TEST_P(TermJacobians, EveryTermMatchesCentralDifferences) {
 INSTANTIATE_TEST_SUITE_P(Terrain, TermJacobians, ::testing::Values(false, true),
                          [](const ::testing::TestParamInfo<bool>& p) { return p.param ? "HeightMap" : "Flat"; });
 
-class KktTest : public ::testing::TestWithParam<bool> {};
+// Per-frame constraints: every frame from 2 on has its root rows in exactly one slot of one
+// control point, within reach of the KKT's block-tridiagonal band; the rest of Cg is zero.
+TEST(PerFrameConstraints, HoldEveryFramesRootWrenchExactlyOnce) {
+  auto sp = make_small_problem(true);
+  const TrajectoryProblem& p = sp->problem;
+  const int nr = p.wrench_rows(), F = p.num_frames();
+  ASSERT_EQ(p.layout.form, ConstraintForm::PerFrame);
+  EXPECT_EQ(p.layout.slots, 2);  // 2 frames per knot span
+  ProblemEvaluation e;
+  evaluate_problem(p, sp->C, e, false);
+  Eigen::MatrixXd seen = Eigen::MatrixXd::Zero(e.Cg.rows(), e.Cg.cols());
+  for (int i = 2; i < F; ++i) {
+    const int j = p.layout.owner[static_cast<size_t>(i)], q = p.layout.slot[static_cast<size_t>(i)];
+    ASSERT_GE(j, 0);
+    EXPECT_LE(j - p.spline.first(i - 2), 4) << "frame " << i;
+    EXPECT_LE(p.spline.first(i) + 3 - j, 4) << "frame " << i;
+    EXPECT_EQ(e.Cg.col(j).segment(q * nr, nr), e.dyn.FD.col(i).head(nr)) << "frame " << i;
+    EXPECT_EQ(seen.col(j).segment(q * nr, nr).sum(), 0.0) << "frame " << i << " shares a slot";
+    seen.col(j).segment(q * nr, nr).setOnes();
+  }
+  EXPECT_EQ(((seen.array() == 0.0).cast<double>() * e.Cg.array().abs()).maxCoeff(), 0.0) << "an empty slot is not 0";
+  EXPECT_DOUBLE_EQ(e.c_inf, e.dyn.FD.topRows(nr).rightCols(F - 2).cwiseAbs().maxCoeff());
+}
+
+// The Galerkin form: C_j = sum_i S_ij FD_i[root rows], checked against the dense basis.
+TEST(GalerkinConstraints, AreTheBasisProjectionOfTheRootWrench) {
+  auto sp = make_small_problem(false, false, ConstraintForm::Galerkin);
+  const TrajectoryProblem& p = sp->problem;
+  const int nr = p.wrench_rows(), F = p.num_frames();
+  EXPECT_EQ(p.nc(), nr);
+  ProblemEvaluation e;
+  evaluate_problem(p, sp->C, e, false);
+  Eigen::MatrixXd S = p.spline.dense();
+  S.topRows(2).setZero();  // frames 0 and 1 have no residual
+  const Eigen::MatrixXd ref = e.dyn.FD.topRows(nr).leftCols(F) * S;
+  EXPECT_LT((e.Cg - ref).cwiseAbs().maxCoeff(), 1e-12 * std::max(1.0, ref.cwiseAbs().maxCoeff()));
+}
+
+class KktTest : public ::testing::TestWithParam<std::tuple<bool, ConstraintForm>> {};
 
 TEST_P(KktTest, AssembledBlocksMatchFiniteDifferencesAndBcrMatchesDenseLu) {
-  auto sp = make_small_problem(GetParam());
+  auto sp = make_small_problem(std::get<0>(GetParam()), false, std::get<1>(GetParam()));
   const TrajectoryProblem& p = sp->problem;
   const int n = p.n(), nc = p.nc(), Z = p.num_control_points(), b = p.point_block();
   ProblemEvaluation e;
@@ -217,7 +259,12 @@ TEST_P(KktTest, AssembledBlocksMatchFiniteDifferencesAndBcrMatchesDenseLu) {
   EXPECT_LT((x - x_ref).norm() / x_ref.norm(), 1e-8);
 }
 
-INSTANTIATE_TEST_SUITE_P(FinalState, KktTest, ::testing::Values(false, true));
+INSTANTIATE_TEST_SUITE_P(Forms, KktTest,
+                         ::testing::Combine(::testing::Bool(), ::testing::Values(ConstraintForm::PerFrame, ConstraintForm::Galerkin)),
+                         [](const ::testing::TestParamInfo<KktTest::ParamType>& i) {
+                           return std::string(std::get<0>(i.param) ? "FinalState" : "FreeEnd") +
+                                  (std::get<1>(i.param) == ConstraintForm::PerFrame ? "PerFrame" : "Galerkin");
+                         });
 
 TEST(Spline, BasisIsAPartitionOfUnityAndClamped) {
   for (int frames : {9, 21, 401}) {

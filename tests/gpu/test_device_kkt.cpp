@@ -59,9 +59,14 @@ void perturb(Case& c) {
       for (int a = 0; a < p.n(); ++a) c.C(a, j) += g(rng);
 }
 
-std::unique_ptr<Case> config_case(const std::string& name) {
+// NAME, or NAME_galerkin: that task with the Galerkin form of the constraints.
+std::unique_ptr<Case> config_case(std::string name) {
   auto c = std::make_unique<Case>();
+  const std::string suffix = "_galerkin";
+  const bool galerkin = name.size() > suffix.size() && name.ends_with(suffix);
+  if (galerkin) name.resize(name.size() - suffix.size());
   c->setup = std::make_unique<TaskSetup>(load_task_setup(testing::source_dir() + "/configs/" + name + ".yaml"));
+  if (galerkin) c->setup->task.solver.dynamics_constraint = ConstraintForm::Galerkin;
   c->problem = build_problem(c->setup->problem_inputs());
   perturb(*c);
   return c;
@@ -308,6 +313,7 @@ TEST_P(DeviceKktTest, MatchesCpuAssemblyRedampingAndStep) {
 std::vector<std::string> cases() {
   std::vector<std::string> out = own_configs();
   out.push_back("fixed_base_spider");
+  out.push_back("spider_walk_galerkin");
   return out;
 }
 
