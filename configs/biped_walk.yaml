@@ -27,3 +27,5 @@ objectives:
   - {type: torque_limit, weight: 10}
   - {type: smoothness, weight: 1.0e-6}
   - {type: root_wrench, weight: 10}                       # every frame in balance, not only on average (docs/results.md)
+
+solver: {initial_guess: stepping}   # start with planted, stepping feet: lower torques than the pose guess (docs/results.md)

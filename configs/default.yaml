@@ -39,3 +39,5 @@ objectives:
   - {type: smoothness, weight: 1.0e-5}                    # damp jitter
   - {type: root_wrench, weight: 10}                       # every frame in balance, not only on average (docs/results.md)
   - {type: torque_limit, weight: 10}                      # stay within the URDF effort limits
+
+solver: {initial_guess: stepping}   # start with planted, stepping feet: lower torques than the pose guess (docs/results.md)

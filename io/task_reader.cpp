@@ -644,7 +644,7 @@ SolverSpec read_solver(const Reader& r, const Entry& e) {
   const Map m(r, e,
               {"max_iterations", "tol_constraint", "tol_stationarity", "tol_relative_decrease", "initial_damping",
                "device", "threads", "warm_start", "seed", "initial_noise", "continuation_stages",
-               "continuation_factor", "dynamics_constraint"});
+               "continuation_factor", "dynamics_constraint", "initial_guess", "step_length"});
   SolverSpec s;
   if (const Entry* x = m.find("max_iterations")) s.max_iterations = int_at_least(r, *x, 0);
   if (const Entry* x = m.find("tol_constraint")) s.tol_constraint = non_negative(r, *x);
@@ -676,6 +676,11 @@ SolverSpec read_solver(const Reader& r, const Entry& e) {
     s.dynamics_constraint =
         choice<ConstraintForm>(r, *x, {{"per_frame", ConstraintForm::PerFrame}, {"galerkin", ConstraintForm::Galerkin}});
   }
+  if (const Entry* x = m.find("initial_guess")) {
+    s.initial_guess = choice<InitialGuess>(
+        r, *x, {{"pose", InitialGuess::Pose}, {"stepping", InitialGuess::Stepping}});
+  }
+  if (const Entry* x = m.find("step_length")) s.step_length = non_negative(r, *x);
   return s;
 }
 

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "core/kinematics/so3.hpp"
+#include "core/optim/stepping_guess.hpp"
 
 namespace trajopt {
 
@@ -135,6 +136,18 @@ TrajectoryProblem build_problem(const ProblemInputs& in) {
       p.C0.col(j).segment<3>(3) = w;
       w_prev = w;
     }
+  }
+  // The stepping guess (stepping_guess.hpp) on top, where the task asks for it and walks or
+  // turns: measured per frame on 2026-12-15 (docs/results.md), it halves the spider walk's peak
+  // torque and lets the biped walk converge; the quadruped's trot came out worse with it.
+  const bool walking = guess_velocity.head<2>().norm() > 0.0 || guess_yaw_rate != 0.0;
+  if (nr && task.solver.initial_guess == InitialGuess::Stepping && walking && root_waypoints.empty() &&
+      !p.dynamics.contacts.empty()) {
+    SteppingParams sp;
+    sp.step_length = task.solver.step_length;
+    const Eigen::MatrixXd planned = p.spline.evaluate(p.C0);
+    p.C0 = p.spline.fit(stepping_guess(robot, p.dynamics.contacts, p.dynamics.terrain, in.x_initial,
+                                       planned.topRows(nr), dt, sp));
   }
   if (in.warm_start_frames) {
     const Eigen::MatrixXd& W = *in.warm_start_frames;

@@ -120,6 +120,8 @@ struct ObjectiveSpec {
 
 enum class Device { Cpu, Cuda, Auto };
 
+enum class InitialGuess { Pose, Stepping };
+
 struct SolverSpec {
   int max_iterations = 100;
   double tol_constraint = 1e-3;            // max |C| relative to the body weight [-]
@@ -137,6 +139,11 @@ struct SolverSpec {
   int continuation_stages = 3;
   double continuation_factor = 2.5;
   ConstraintForm dynamics_constraint = ConstraintForm::PerFrame;  // per_frame or galerkin
+  // Initial guess: Pose carries the start pose along the root's path (the feet skate with it);
+  // Stepping also keeps the stance feet planted and steps them (stepping_guess.hpp), for
+  // floating-base tasks with a target velocity or turning rate and no root waypoints.
+  InitialGuess initial_guess = InitialGuess::Pose;
+  double step_length = 0.0;                // [m] of the stepping guess; 0: from the robot's size
 };
 
 struct RenderSpec {
