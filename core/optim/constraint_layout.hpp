@@ -25,6 +25,9 @@ struct ConstraintLayout {
   ConstraintForm form = ConstraintForm::PerFrame;
   int slots = 1;                 // groups of n_r rows per control point (Galerkin: 1)
   std::vector<int> owner, slot;  // per frame (per-frame form only; -1 for frames 0 and 1)
+  // Per control point (per-frame form only): the frames it owns are first_owned .. first_owned +
+  // owned - 1, consecutive and in slot order (the owner does not decrease with the frame).
+  std::vector<int> first_owned, owned;
 };
 
 // The layout for a spline; throws std::logic_error if a frame's support would leave the

@@ -66,9 +66,6 @@ void assemble_kkt(const TrajectoryProblem& p, const ProblemEvaluation& e, double
   const Support sup = frame_support(sp);
   const int nr = p.wrench_rows();
   const bool per_frame = p.layout.form == ConstraintForm::PerFrame;
-  std::vector<int> owned(static_cast<size_t>(Z), 0);  // frames each control point owns (per frame)
-  if (per_frame && nc > 0)
-    for (int i = 2; i < p.num_frames(); ++i) ++owned[static_cast<size_t>(p.layout.owner[static_cast<size_t>(i)])];
   const auto super = [](int j) { return j / 4; };
   const auto local = [b](int j) { return (j % 4) * b; };
 
@@ -106,13 +103,15 @@ void assemble_kkt(const TrajectoryProblem& p, const ProblemEvaluation& e, double
       // Per frame: the rows of the frames row_cp owns, each in its slot.
       const auto constraint_block = [&](int row_cp, int col_cp, Eigen::MatrixXd& Aout) {
         Aout.setZero(nc, n);
-        for (int i = std::max(2, sup.lo[static_cast<size_t>(row_cp)]); i <= sup.hi[static_cast<size_t>(row_cp)]; ++i) {
-          if (per_frame) {
-            if (p.layout.owner[static_cast<size_t>(i)] != row_cp) continue;
-            projected_constraint(sp, e.dyn, i, col_cp, nr, n, Aj);
-            Aout.middleRows(p.layout.slot[static_cast<size_t>(i)] * nr, nr) = Aj;
-            continue;
+        if (per_frame) {
+          const auto r = static_cast<size_t>(row_cp);
+          for (int q = 0; q < p.layout.owned[r]; ++q) {
+            projected_constraint(sp, e.dyn, p.layout.first_owned[r] + q, col_cp, nr, n, Aj);
+            Aout.middleRows(q * nr, nr) = Aj;
           }
+          return;
+        }
+        for (int i = std::max(2, sup.lo[static_cast<size_t>(row_cp)]); i <= sup.hi[static_cast<size_t>(row_cp)]; ++i) {
           const double w = basis(sp, i, row_cp);
           if (w == 0.0) continue;
           projected_constraint(sp, e.dyn, i, col_cp, nr, n, Aj);
@@ -132,7 +131,7 @@ void assemble_kkt(const TrajectoryProblem& p, const ProblemEvaluation& e, double
       }
       diag.block(local(j) + n, local(j) + n, nc, nc).diagonal().setConstant(-delta);
       // Slots no frame fills: the multiplier is pinned to 0 (its row of A is empty).
-      for (int q = owned[static_cast<size_t>(j)]; per_frame && q < p.layout.slots; ++q)
+      for (int q = per_frame ? p.layout.owned[js] : p.layout.slots; q < p.layout.slots; ++q)
         diag.block(local(j) + n + q * nr, local(j) + n + q * nr, nr, nr).diagonal().setConstant(-1.0);
       out.rhs.segment(static_cast<Eigen::Index>(Jb) * B + local(j) + n, nc) = -e.Cg.col(j);
     }

@@ -13,6 +13,7 @@ namespace {
 
 struct Foot {
   int link = 0;
+  std::vector<char> moved_by;  // per coordinate: the foot's link is in its subtree
   Eigen::Vector3d p = Eigen::Vector3d::Zero();  // tracked point in the link frame
   Eigen::Vector3d home = Eigen::Vector3d::Zero();  // in the root's yaw frame, relative to the root
   Eigen::Vector3d planted = Eigen::Vector3d::Zero();
@@ -46,7 +47,7 @@ void solve_ik(const RobotModel& robot, const std::vector<Foot>& feet, const std:
       const Eigen::Vector3d P = R[k] * feet[f].p + t[k];
       e.segment<3>(static_cast<Eigen::Index>(3 * f)) = targets[f] - P;
       for (int j = nr; j < n; ++j)
-        if (in_subtree(robot, feet[f].link, robot.coord_link[static_cast<size_t>(j)]))
+        if (feet[f].moved_by[static_cast<size_t>(j)])
           J.block<3, 1>(static_cast<Eigen::Index>(3 * f), j - nr) =
               a[static_cast<size_t>(j)].cross(P) + v[static_cast<size_t>(j)];
     }
@@ -79,6 +80,9 @@ Eigen::MatrixXd stepping_guess(const RobotModel& robot, const std::vector<Contac
     if (std::any_of(feet.begin(), feet.end(), [&](const Foot& f) { return f.link == c.link; })) continue;
     Foot f;
     f.link = c.link;
+    f.moved_by.resize(static_cast<size_t>(n));
+    for (int j = 0; j < n; ++j)
+      f.moved_by[static_cast<size_t>(j)] = in_subtree(robot, c.link, robot.coord_link[static_cast<size_t>(j)]) ? 1 : 0;
     f.p = c.p;
     const Eigen::Vector3d P = pose0.R[static_cast<size_t>(c.link)] * c.p + pose0.t[static_cast<size_t>(c.link)];
     f.home = Rz0.transpose() * (P - r0);

@@ -33,8 +33,8 @@ struct Shape {
   const int* lo;      // 4 D: first frame whose residual touches control point j (lo > hi: none)
   const int* hi;      // 4 D: last such frame
   const int* pinned;  // 4 D: fixed boundary point or padding
-  const int* own_first;  // Z: per frame, the first frame control point j owns (its slot 0)
-  const int* owned;      // Z: per frame, how many frames j owns
+  const int* own_first;  // Z (per frame form): the first frame control point j owns (its slot 0)
+  const int* owned;      // Z (per frame form): how many frames j owns
 };
 
 // S_ij: the weight of control point j in frame i (0 outside its 4-point support).
@@ -360,15 +360,10 @@ DeviceKkt::DeviceKkt(const TrajectoryProblem& p) : impl_(std::make_unique<Impl>(
   s.lo.upload(lo.data(), lo.size());
   s.hi.upload(hi.data(), hi.size());
   s.pinned.upload(pinned.data(), pinned.size());
-  // The frames each control point owns (constraint_layout.hpp): consecutive, slot order.
-  std::vector<int> own_first(static_cast<size_t>(s.Z), 0), owned(static_cast<size_t>(s.Z), 0);
-  if (s.per_frame)
-    for (int i = 2; i < s.F; ++i) {
-      const auto j = static_cast<size_t>(p.layout.owner[static_cast<size_t>(i)]);
-      if (p.layout.slot[static_cast<size_t>(i)] != owned[j] || (owned[j] > 0 && own_first[j] + owned[j] != i))
-        throw std::invalid_argument("DeviceKkt: the frames of control point " + std::to_string(j) + " are not consecutive");
-      if (owned[j]++ == 0) own_first[j] = i;
-    }
+  // The frames each control point owns (constraint_layout.hpp); a valid pointer when unused.
+  const std::vector<int> none(1, 0);
+  const std::vector<int>& own_first = s.per_frame ? p.layout.first_owned : none;
+  const std::vector<int>& owned = s.per_frame ? p.layout.owned : none;
   s.own_first.upload(own_first.data(), own_first.size());
   s.owned.upload(owned.data(), owned.size());
 

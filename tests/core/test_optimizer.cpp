@@ -179,6 +179,8 @@ TEST(PerFrameConstraints, HoldEveryFramesRootWrenchExactlyOnce) {
     EXPECT_LE(j - p.spline.first(i - 2), 4) << "frame " << i;
     EXPECT_LE(p.spline.first(i) + 3 - j, 4) << "frame " << i;
     EXPECT_EQ(e.Cg.col(j).segment(q * nr, nr), e.dyn.FD.col(i).head(nr)) << "frame " << i;
+    EXPECT_EQ(p.layout.first_owned[static_cast<size_t>(j)] + q, i) << "frame " << i << " out of its owner's run";
+    EXPECT_LT(q, p.layout.owned[static_cast<size_t>(j)]) << "frame " << i;
     EXPECT_EQ(seen.col(j).segment(q * nr, nr).sum(), 0.0) << "frame " << i << " shares a slot";
     seen.col(j).segment(q * nr, nr).setOnes();
   }
