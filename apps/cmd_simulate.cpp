@@ -1,15 +1,19 @@
-// `trajopt simulate TASK [--torques FILE.csv | --hold] [--start RESULT.json] [--duration S] [--out DIR]
-// [--set k=v]...`: runs the task's robot forward through the discrete dynamics
+// `trajopt simulate TASK [--torques FILE.csv | --hold] [--start RESULT.json] [--one-step] [--duration S]
+// [--out DIR] [--set k=v]...`: runs the task's robot forward through the discrete dynamics
 // (core/sim/simulator.hpp) from its initial pose at rest (or a result's first two frames), with
 // zero torques, a PD hold of the initial pose or a torque table, and writes trajectory.csv /
-// result.json like `run` does.
+// result.json like `run` does. --one-step instead checks every frame of the --start result by
+// one step from its own two previous frames (core/sim/one_step_check.hpp) and writes one_step.csv.
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 
 #include "apps/commands.hpp"
 #include "apps/exit_codes.hpp"
+#include "core/sim/one_step_check.hpp"
 #include "core/sim/simulator.hpp"
 #include "io/input_error.hpp"
 #include "io/result_reader.hpp"
@@ -22,12 +26,46 @@ namespace {
 
 nlohmann::json vec(const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
 
+// A step that reproduces its frame to rounding lands within these of it; anything further found
+// another solution of the step equations (or none).
+constexpr double kSameRoot = 1e-6;  // [m] root distance, [rad] joint difference
+
+int run_one_step(Simulator& simulator, const Eigen::MatrixXd& X, const RobotModel& model, double dt,
+                 const std::string& out, const std::string& name) {
+  const std::vector<OneStepError> errors = one_step_errors(simulator, X, model.num_root());
+  std::string csv = "frame,time,root_distance,joint_error,joint,newton_iterations,solved\n";
+  std::vector<std::string> departures;
+  int failed = 0;
+  for (const OneStepError& e : errors) {
+    const std::string joint = e.joint >= 0 ? model.coord_names[static_cast<size_t>(e.joint)] : "";
+    csv += fmt::format("{},{:.6f},{:.9g},{:.9g},{},{},{}\n", e.frame, e.frame * dt, e.root_distance, e.joint_error,
+                       joint, e.iterations, e.solved ? 1 : 0);
+    if (!e.solved) {
+      ++failed;
+      departures.push_back(fmt::format("{} (t = {:.2f} s): no solution found", e.frame, e.frame * dt));
+    } else if (e.root_distance > kSameRoot || e.joint_error > kSameRoot) {
+      departures.push_back(fmt::format("{} (t = {:.2f} s): root {:.2g} m, {} {:.2g}", e.frame, e.frame * dt,
+                                       e.root_distance, joint, e.joint_error));
+    }
+  }
+  std::filesystem::create_directories(out);
+  write_file_atomically((std::filesystem::path(out) / "one_step.csv").string(), csv);
+  spdlog::info("{}: one step from the result's own two previous frames reproduces {} of {} frames within {:g} m / "
+               "{:g} rad; wrote {}/one_step.csv",
+               name, errors.size() - departures.size(), errors.size(), kSameRoot, kSameRoot, out);
+  const size_t shown = std::min<size_t>(departures.size(), 8);
+  for (size_t k = 0; k < shown; ++k) spdlog::info("  lands elsewhere at frame {}", departures[k]);
+  if (departures.size() > shown) spdlog::info("  ... and {} more frames", departures.size() - shown);
+  if (failed > 0) spdlog::warn("{}: {} frames had no solution from the result's own history", name, failed);
+  return exit_code::kSuccess;
+}
+
 }  // namespace
 
 Runner add_simulate(CLI::App& app) {
   struct Options {
     std::string task, torques, start, out;
-    bool hold = false;
+    bool hold = false, one_step = false;
     double duration = 0.0, kp = -1.0, kd = -1.0;
     std::vector<std::string> overrides, package_path;
   };
@@ -43,6 +81,9 @@ Runner add_simulate(CLI::App& app) {
                  "Start from this result.json's first two frames (its start pose and velocity) instead of the "
                  "task's initial pose at rest: replaying a result's torques needs its own start")
       ->check(CLI::ExistingFile);
+  app.add_flag("--one-step", opt->one_step,
+               "Check the --start result frame by frame: one step from its own two previous frames with the "
+               "--torques, compared with its next frame; writes one_step.csv instead of a trajectory");
   app.add_option("--kp", opt->kp, "PD hold stiffness [N m/rad] for every joint (default 10 x total mass)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--kd", opt->kd, "PD hold damping [N m s/rad] for every joint (default 0.5 x total mass)")
@@ -71,8 +112,11 @@ Runner add_simulate(CLI::App& app) {
     // contact equilibrium, and frame 1 already carries the spline's start acceleration.
     Eigen::VectorXd x0 = setup.x_initial, x1 = setup.x_initial;
     const std::string& start_file = opt->start;
+    if (opt->one_step && (start_file.empty() || opt->torques.empty()))
+      throw InputError("--one-step", "", "needs the result to check (--start RESULT.json) and its torques (--torques)");
+    ResultConfigurations ref;
     if (!start_file.empty()) {
-      const ResultConfigurations ref = read_result_configurations(start_file, model);
+      ref = read_result_configurations(start_file, model);
       if (ref.X.cols() < 2) throw InputError(start_file, "", "the result holds fewer than two frames to start from");
       if (std::abs(ref.dt - dt) > 1e-9 * dt)
         throw InputError(start_file, "dt",
@@ -100,6 +144,11 @@ Runner add_simulate(CLI::App& app) {
     SimulatorOptions so;
     so.threads = setup.task.solver.threads;
     Simulator simulator(dm, source, so);
+    if (opt->one_step) {
+      const std::string out = opt->out.empty() ? setup.task.output.directory : opt->out;
+      return run_one_step(simulator, ref.X.leftCols(std::min<Eigen::Index>(frames, ref.X.cols())), model, dt, out,
+                          setup.task.name);
+    }
     Simulation sim;
     try {
       sim = simulator.run(x0, x1, frames);

@@ -5,7 +5,9 @@
 #   3. `trajopt bench` of the 18-DOF spider and the 35-DOF humanoid at 400, 1000, 4000 and 10000
 #      frames on the CPU backend (1, 2 and all cores) and on the CUDA backend, side by side,
 #   4. batch throughput: N variants of a shortened spider walk solved in one process on the GPU,
-#      against one of them alone.
+#      against one of them alone,
+#   5. (STEPS=ncu, not in the default) Nsight Compute's per-kernel summary of one CUDA bench
+#      iteration of the humanoid walk at 1000 frames: which kernels take the time, and what bounds them.
 #
 #   scripts/gpu_benchmarks.sh BIN_DIR OUT_DIR [quick]
 # BIN_DIR holds trajopt, gpu_tests, gpu_roofline and gpu_bcr_bench (e.g. a device bundle's bin/).
@@ -79,4 +81,20 @@ for jobs in 4 16; do
 done
 rm -rf "$work"
 fi
+if has ncu; then
+say "Nsight Compute: kernels of one humanoid iteration at 1000 frames"
+if command -v ncu > /dev/null; then
+  # --clock-control none: measure the card as it is (the device tool's METHOD.md).
+  timeout "${NCU_TIMEOUT:-150}" ncu --clock-control none --print-summary per-kernel \
+    --section SpeedOfLight --section LaunchStats --section Occupancy \
+    "$BIN/trajopt" -q bench configs/humanoid_walk.yaml --device cuda --frames 1000 --iterations 1 --no-sparse \
+    > "$OUT/ncu_humanoid.txt" 2>&1
+  echo "ncu exit code $?" >> "$OUT/ncu_humanoid.txt"
+  grep -E "^  [A-Za-z_].*\(|Duration|Compute \(SM\) Throughput|Memory Throughput|Registers Per|Achieved Occupancy|ncu exit" \
+    "$OUT/ncu_humanoid.txt" | head -120
+else
+  echo "ncu is not on the PATH: skipped"
+fi
+fi
+
 say "done"

@@ -6,8 +6,12 @@
 Runs `trajopt simulate TASK --torques RESULT_DIR/trajectory.csv --start RESULT_DIR/result.json`
 (the optimized joint torques, applied open loop from the optimized motion's own first two frames:
 its start pose, lifted to contact equilibrium by the solver, and its start velocity) and prints the largest distance between the simulated and
-the optimized root position [m] up to a few times, and overall. Exit code 0; the numbers are the
-result (a measurement, not a test).
+the optimized root position [m] up to a few times, and overall. Then two figures that say why a
+replay leaves: the growth rate of the deviation (a least-squares line through log distance
+against time where the distance is between 1e-10 and 1e-3 m: an open-loop unstable motion
+amplifies any rounding by e^(rate t)), and `trajopt simulate --one-step` (how many frames one
+step from the result's own history reproduces: a frame it does not is one where the step
+equations have another solution). Exit code 0; the numbers are the result (a measurement, not a test).
 """
 import argparse
 import csv
@@ -40,14 +44,29 @@ def main():
             cmd += ["--set", s]
         subprocess.run(cmd, check=True)
         simulated = read_root(os.path.join(tmp, "trajectory.csv"))
-    worst, marks = 0.0, {}
+        one_step = subprocess.run(cmd[:1] + ["simulate"] + cmd[3:] + ["--one-step"], capture_output=True, text=True,
+                                  check=True)
+        summary = [l.split("] ", 2)[-1].split("; wrote")[0] for l in one_step.stdout.splitlines() + one_step.stderr.splitlines()
+                   if "reproduces" in l]
+    worst, marks, growth = 0.0, {}, []
     checkpoints = [t for t in (0.1, 0.25, 0.5, 1.0, 2.0, 4.0) if t <= a.duration + 1e-9]
     for (t, x, y, z), (_, xo, yo, zo) in zip(simulated, optimized):
-        worst = max(worst, math.dist((x, y, z), (xo, yo, zo)))
+        dist = math.dist((x, y, z), (xo, yo, zo))
+        worst = max(worst, dist)
+        if 1e-10 < dist < 1e-3:
+            growth.append((t, math.log(dist)))
         for c in checkpoints:
             if c not in marks and t >= c - 1e-9:
                 marks[c] = worst
     print(" ".join(f"{c:g}s: {1e3 * marks.get(c, worst):.1f} mm" for c in checkpoints) + f" | max {1e3 * worst:.1f} mm")
+    if len(growth) >= 3:
+        mt = sum(t for t, _ in growth) / len(growth)
+        ml = sum(l for _, l in growth) / len(growth)
+        rate = sum((t - mt) * (l - ml) for t, l in growth) / max(1e-30, sum((t - mt) ** 2 for t, _ in growth))
+        print(f"deviation growth: {rate:.1f} /s (e-folding {1e3 / rate:.1f} ms) over {growth[0][0]:.2f}-{growth[-1][0]:.2f} s"
+              if rate > 0 else f"deviation growth: none ({rate:.1f} /s)")
+    for line in summary:
+        print(line)
     return 0
 
 

@@ -17,6 +17,7 @@
 
 #include "core/kinematics/forward_kinematics.hpp"
 #include "core/kinematics/so3.hpp"
+#include "core/sim/one_step_check.hpp"
 #include "core/sim/simulator.hpp"
 #include "io/task_setup.hpp"
 #include "test_support.hpp"
@@ -354,6 +355,45 @@ TEST_F(SimulatorTest, ResimulatingWithItsOwnTorquesReproducesTheMotion) {
   const double diff = (a.trajectory.X - b.trajectory.X).cwiseAbs().maxCoeff();
   std::printf("closed loop: max |X_pd - X_table| = %.2e over %d frames\n", diff, a.trajectory.num_frames());
   EXPECT_LT(diff, 1e-6);
+}
+
+// ---- the one-step check: a step from a motion's own history lands on its next frame --------
+// A simulated motion (the dropped quadruped under a PD hold, replayed as a table of its torques)
+// is reproduced frame by frame; a frame moved by 1 mrad is found at that frame and not before.
+TEST_F(SimulatorTest, OneStepCheckReproducesASimulatedMotionAndFindsAMovedFrame) {
+  const TaskSetup s = quadruped("one_step", kQuadrupedStanding + 0.05, 0.0, 0.0, 0.8, 0.3, 0.01);
+  const DynamicsModel dm = s.dynamics_model();
+  const Simulation a = simulate(dm, s.x_initial, frames_of(s), TorqueSource::pd_hold(s.x_initial));
+  TorqueTable table;
+  for (int j = s.model.num_root(); j < s.model.num_coords(); ++j)
+    table.joints.push_back(s.model.coord_names[static_cast<size_t>(j)]);
+  table.tau = a.trajectory.U.transpose();
+  Simulator sim(dm, TorqueSource::from_table(table));
+  const Eigen::MatrixXd& X = a.trajectory.X;
+  const std::vector<OneStepError> same = one_step_errors(sim, X, s.model.num_root());
+  ASSERT_EQ(static_cast<int>(same.size()), X.cols() - 2);
+  double worst = 0.0;
+  for (const OneStepError& e : same) {
+    EXPECT_TRUE(e.solved) << "frame " << e.frame << ": " << e.message;
+    worst = std::max({worst, e.root_distance, e.joint_error});
+  }
+  std::printf("one-step check of a simulated motion: worst error %.2e over %zu frames\n", worst, same.size());
+  EXPECT_LT(worst, 1e-7);
+
+  const int k = 15, knee = s.model.find_coord("FL_knee");
+  Eigen::MatrixXd moved = X;
+  moved(knee, k) += 1e-3;
+  const std::vector<OneStepError> found = one_step_errors(sim, moved, s.model.num_root());
+  for (const OneStepError& e : found) {
+    if (e.frame < k) {
+      EXPECT_LT(std::max(e.root_distance, e.joint_error), 1e-7) << "frame " << e.frame;
+    }
+  }
+  const OneStepError& at = found[static_cast<size_t>(k - 2)];
+  ASSERT_EQ(at.frame, k);
+  EXPECT_EQ(at.joint, knee);
+  EXPECT_NEAR(at.joint_error, 1e-3, 1e-4);
+  EXPECT_THROW(one_step_errors(sim, X.leftCols(2), s.model.num_root()), std::invalid_argument);
 }
 
 // ---- robustness: a collapse with zero torques ---------------------------------------------

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -254,6 +255,18 @@ TEST_F(ResultIo, SimulateCommandWritesAndClosesTheLoop) {
   const Eigen::MatrixXd Xa = read_result_configurations((a / "result.json").string(), s.model).X;
   const Eigen::MatrixXd Xb = read_result_configurations((b / "result.json").string(), s.model).X;
   EXPECT_LT((Xa - Xb).cwiseAbs().maxCoeff(), 1e-8);
+
+  // --one-step checks the hold result frame by frame against its own torques: every frame
+  // reproduced, one_step.csv with a row per frame from 2 on.
+  r = testing::run_trajopt({"simulate", task_, "--torques", (a / "trajectory.csv").string(), "--start",
+                            (a / "result.json").string(), "--one-step", "--out", (dir_ / "one").string()});
+  ASSERT_EQ(r.rc, 0) << r.output;
+  EXPECT_NE(r.output.find("reproduces 59 of 59 frames"), std::string::npos) << r.output;
+  const std::string one_step = slurp(dir_ / "one" / "one_step.csv");
+  EXPECT_EQ(std::count(one_step.begin(), one_step.end(), '\n'), 60) << one_step;
+  r = testing::run_trajopt({"simulate", task_, "--torques", (a / "trajectory.csv").string(), "--one-step"});
+  EXPECT_EQ(r.rc, 2) << r.output;
+  EXPECT_NE(r.output.find("--one-step"), std::string::npos) << r.output;
 
   // Zero torques into the task's own output.directory, with --duration and --set.
   r = testing::run_trajopt({"simulate", task_, "--duration", "0.1", "--set", "horizon.dt=0.01"});
