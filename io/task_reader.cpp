@@ -557,6 +557,7 @@ const std::vector<std::pair<std::string_view, Keys>>& objective_kinds() {
       {"nominal_pose", {"joints"}},
       {"smoothness", {}},
       {"torque_limit", {}},
+      {"joint_limit", {}},
       {"root_wrench", {}},
       {"contact_slip", {}},
   };

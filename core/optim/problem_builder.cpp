@@ -59,6 +59,8 @@ TrajectoryProblem build_problem(const ProblemInputs& in) {
       p.terms.push_back(make_torque_term(w, robot));
     } else if (o.type == "torque_limit") {
       p.terms.push_back(make_torque_limit_term(w, robot));
+    } else if (o.type == "joint_limit") {
+      p.terms.push_back(make_joint_limit_term(w, robot));
     } else if (o.type == "root_wrench") {
       if (nr) p.terms.push_back(make_root_wrench_term(w));
     } else if (o.type == "root_velocity") {

@@ -69,6 +69,8 @@ std::unique_ptr<ResidualTerm> make_frame_target_term(double weight, int frame, s
                                                      std::vector<Eigen::Vector3d> targets);
 std::unique_ptr<ResidualTerm> make_nominal_pose_term(double weight, Eigen::VectorXd q_nominal);
 std::unique_ptr<ResidualTerm> make_smoothness_term(double weight, const RobotModel& robot);
+// core/optim/joint_limit_term.cpp: the excursion of each actuated joint beyond its URDF limits.
+std::unique_ptr<ResidualTerm> make_joint_limit_term(double weight, const RobotModel& robot);
 // core/optim/contact_slip_term.cpp: the first `spheres` contact spheres of the dynamics model.
 std::unique_ptr<ResidualTerm> make_contact_slip_term(double weight, int spheres);
 

@@ -20,6 +20,7 @@ enum class TermType {
   FrameTarget,
   NominalPose,
   Smoothness,
+  JointLimit,
   ContactSlip,  // CPU only so far: the CUDA backend refuses tasks that use it (gpu/optim/device_term_table.cpp)
 };
 
@@ -46,6 +47,11 @@ struct TermSpec {
   // coordinate [N m or N] (<= 0: not penalized).
   int num_root = 0;
   std::vector<double> effort;
+  // joint_limit (num_root as above): per actuated coordinate its limits [rad or m], whether it is
+  // penalized (1) or unlimited (0), and the smoothing eps [rad or m].
+  std::vector<double> lower, upper;
+  std::vector<int> limited;
+  double smoothing = 0.0;
 };
 
 }  // namespace trajopt

@@ -75,6 +75,16 @@ TermTable build_term_table(const TrajectoryProblem& p) {
         d.aux_d = static_cast<int>(tt.aux_d.size());
         tt.aux_d.insert(tt.aux_d.end(), s.effort.begin(), s.effort.end());
         break;
+      case TermType::JointLimit:
+        if (s.num_root != tt.nr || static_cast<int>(s.lower.size()) != s.rows ||
+            static_cast<int>(s.upper.size()) != s.rows || static_cast<int>(s.limited.size()) != s.rows)
+          throw std::invalid_argument("device terms: joint_limit built for another robot");
+        d.p[0] = s.smoothing;
+        d.aux_d = static_cast<int>(tt.aux_d.size());
+        tt.aux_d.insert(tt.aux_d.end(), s.lower.begin(), s.lower.end());
+        tt.aux_d.insert(tt.aux_d.end(), s.upper.begin(), s.upper.end());
+        for (int on : s.limited) tt.aux_d.push_back(on ? 1.0 : 0.0);
+        break;
       case TermType::ContactSlip:
         // Not ported yet: refusing here makes `--device auto` fall back to the CPU with this reason.
         throw std::invalid_argument("the contact_slip objective is not evaluated by the CUDA backend yet (CPU only)");

@@ -39,7 +39,8 @@ struct DeviceTerm {
   double frame_t[3] = {0.0, 0.0, 0.0};  // frame_target: the frame origin in that link [m]
   int count = 0;          // frame_target: waypoints
   int aux_i = 0;          // frame_target: waypoint frames (count), then per coordinate 1 if it moves the link (n)
-  int aux_d = 0;          // frame_target: targets (3 count) [m]; nominal_pose: q (rows); torque_limit: efforts (rows)
+  int aux_d = 0;          // frame_target: targets (3 count) [m]; nominal_pose: q (rows); torque_limit: efforts (rows);
+                          // joint_limit: lower (rows), upper (rows), limited 1/0 (rows); its p[0]: smoothing eps
 };
 
 // What a term reads at frame i: the robot constants and the frame-major batches, in the layouts
@@ -279,6 +280,20 @@ TRAJOPT_TERM_HD inline double nominal_pose_jacobian(const FrameData& c, const De
   return col == c.nr + row ? t.sw : 0.0;
 }
 
+// ---- joint_limit: sp(q - upper) - sp(lower - q), sp(z) = eps softplus(z / eps) [rad or m] ----
+TRAJOPT_TERM_HD inline double joint_limit_value(const FrameData& c, const DeviceTerm& t, int row) {
+  const double* a = c.aux_d + t.aux_d;
+  if (a[2 * t.rows + row] == 0.0) return 0.0;
+  const double eps = t.p[0], q = X(c, c.nr + row, c.i);
+  return t.sw * eps * (softplus((q - a[t.rows + row]) / eps) - softplus((a[row] - q) / eps));
+}
+TRAJOPT_TERM_HD inline double joint_limit_jacobian(const FrameData& c, const DeviceTerm& t, int row, int col) {
+  const double* a = c.aux_d + t.aux_d;
+  if (col != c.nr + row || a[2 * t.rows + row] == 0.0) return 0.0;
+  const double eps = t.p[0], q = X(c, c.nr + row, c.i);
+  return t.sw * (logistic((q - a[t.rows + row]) / eps) + logistic((a[row] - q) / eps));
+}
+
 // ---- smoothness: (x_i - 2 x_{i-1} + x_{i-2}) / dt^2 [per s^2] ----
 TRAJOPT_TERM_HD inline double smoothness_value(const FrameData& c, const DeviceTerm& t, int row) {
   const double k = t.sw / (c.dt * c.dt);
@@ -334,6 +349,7 @@ TRAJOPT_TERM_HD inline double term_value(const FrameData& c, const DeviceTerm& t
     case TermType::FrameTarget: return terms::frame_target_value(c, t, s, row);
     case TermType::NominalPose: return terms::nominal_pose_value(c, t, row);
     case TermType::Smoothness: return terms::smoothness_value(c, t, row);
+    case TermType::JointLimit: return terms::joint_limit_value(c, t, row);
     case TermType::ContactSlip: return 0.0;  // never on the device: device_term_table.cpp refuses it
   }
   return 0.0;
@@ -352,6 +368,7 @@ TRAJOPT_TERM_HD inline double term_jacobian(const FrameData& c, const DeviceTerm
     case TermType::FrameTarget: return terms::frame_target_jacobian(c, t, s, row, col);
     case TermType::NominalPose: return terms::nominal_pose_jacobian(c, t, row, col);
     case TermType::Smoothness: return terms::smoothness_jacobian(c, t, row, col);
+    case TermType::JointLimit: return terms::joint_limit_jacobian(c, t, row, col);
     case TermType::ContactSlip: return 0.0;  // never on the device: device_term_table.cpp refuses it
   }
   return 0.0;

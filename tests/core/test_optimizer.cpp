@@ -64,6 +64,7 @@ std::unique_ptr<SmallProblem> make_small_problem(bool with_final, bool rough = f
   ft.waypoints = {{0.1, {0.2, 0.15, 0.0}}, {0.18, {0.25, 0.15, 0.02}}};
   add("nominal_pose", 0.5);
   add("smoothness", 1e-5);
+  add("joint_limit", 30.0);
   add("contact_slip", 0.3);
 
   ProblemInputs in;
@@ -164,6 +165,56 @@ INSTANTIATE_TEST_SUITE_P(Terrain, TermJacobians, ::testing::Values(false, true),
 
 // Per-frame constraints: every frame from 2 on has its root rows in exactly one slot of one
 // control point, within reach of the KKT's block-tridiagonal band; the rest of Cg is zero.
+// The joint_limit objective on the spider's joints placed past, at and inside their URDF limits
+// (hip yaw +-0.8, hip pitch +-1.6, knee -0.6..2.6 rad): far past a limit the row is sqrt(w) times
+// the excursion, inside it vanishes, and its Jacobian matches central differences everywhere
+// (the spider walk's frames in the generic test keep every joint inside).
+TEST(JointLimitTerm, PricesTheExcursionAndMatchesCentralDifferences) {
+  const RobotModel robot = load_robot(testing::source_dir() + "/robots/spider.urdf", BaseType::Floating);
+  DynamicsModel dm;
+  dm.robot = &robot;
+  dm.dt = 0.01;
+  const int n = robot.num_coords(), nr = robot.num_root();
+  const double w = 400.0;
+  const auto term = make_joint_limit_term(w, robot);
+  ASSERT_EQ(term->rows(), n - nr);
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(n);
+  // FL: yaw 0.1 past its upper limit, pitch at its lower limit, knee well inside; FR: yaw 1 mrad
+  // inside, pitch 0.3 past the lower one, knee 0.05 past the upper one; the rest at zero.
+  const double q[6] = {0.9, -1.6, 1.0, 0.799, -1.9, 2.65};
+  for (int k = 0; k < 6; ++k) x(nr + k) = q[k];
+  Eigen::MatrixXd X = x.replicate(1, 3);
+  KinematicsBatch kin;
+  DynamicsBatch dyn;
+  Eigen::VectorXd r(term->rows());
+  Eigen::MatrixXd J(term->rows(), 3 * n);
+  term->evaluate(FrameContext{dm, X, kin, dyn, 2}, r, J, true);
+  const double sw = std::sqrt(w);
+  EXPECT_NEAR(r(0), sw * 0.1, sw * 1e-6) << "0.1 rad past the upper limit";
+  EXPECT_NEAR(r(1), -sw * 0.005 * std::log(2.0), 1e-9) << "at the lower limit: eps ln 2, pushing up";
+  EXPECT_NEAR(r(2), 0.0, 1e-12) << "inside";
+  EXPECT_GT(r(3), 0.0);
+  EXPECT_LT(r(3), sw * 0.005 * std::log(2.0)) << "1 mrad inside: less than at the limit";
+  EXPECT_NEAR(r(4), -sw * 0.3, sw * 1e-6);
+  EXPECT_NEAR(r(5), sw * 0.05, sw * 1e-4);
+  EXPECT_NEAR(r(6), 0.0, 1e-12) << "zero is inside every range";
+  const double h = 1e-7;
+  Eigen::VectorXd rp(term->rows()), rm(term->rows());
+  Eigen::MatrixXd unused(term->rows(), 3 * n);
+  for (int s = 0; s < 3; ++s)
+    for (int l = 0; l < n; ++l) {
+      Eigen::MatrixXd Xp = X, Xm = X;
+      Xp(l, 2 - s) += h;
+      Xm(l, 2 - s) -= h;
+      term->evaluate(FrameContext{dm, Xp, kin, dyn, 2}, rp, unused, false);
+      term->evaluate(FrameContext{dm, Xm, kin, dyn, 2}, rm, unused, false);
+      const Eigen::VectorXd fd = (rp - rm) / (2 * h);
+      EXPECT_LT((J.col(s * n + l) - fd).cwiseAbs().maxCoeff(), 1e-6 * sw) << "column " << s * n + l;
+    }
+  EXPECT_EQ(term->spec().type, TermType::JointLimit);
+  EXPECT_EQ(term->spec().limited.size(), static_cast<size_t>(n - nr));
+}
+
 TEST(PerFrameConstraints, HoldEveryFramesRootWrenchExactlyOnce) {
   auto sp = make_small_problem(true);
   const TrajectoryProblem& p = sp->problem;

@@ -1,7 +1,8 @@
 # Every objective type at once on the quadruped (floating base), for the device-evaluation tests
 # (tests/gpu/test_device_evaluation.cpp): root_velocity with a yaw rate and a start yaw, com_velocity,
-# frame_target waypoints, nominal_pose with a named joint, root_wrench and torque_limit besides the
-# usual terms. Short horizon; not a motion anyone should solve for.
+# frame_target waypoints, nominal_pose with a named joint, root_wrench, torque_limit and joint_limit
+# (FL_hip_roll starts 0.05 rad past its upper limit, RR_knee 0.02 rad past its lower one) besides
+# the usual terms. Short horizon; not a motion anyone should solve for.
 schema_version: 1
 name: all_terms
 description: "Every objective type on the quadruped"
@@ -12,10 +13,10 @@ robot:
     root_position: [0, 0, 0.326550952]
     root_rpy: [0, 0, 0.3]
     joints: {
-      FL_hip_roll: 0.0, FL_hip_pitch: 0.8, FL_knee: -1.6,
+      FL_hip_roll: 0.85, FL_hip_pitch: 0.8, FL_knee: -1.6,
       FR_hip_roll: 0.0, FR_hip_pitch: 0.8, FR_knee: -1.6,
       RL_hip_roll: 0.0, RL_hip_pitch: 0.8, RL_knee: -1.6,
-      RR_hip_roll: 0.0, RR_hip_pitch: 0.8, RR_knee: -1.6
+      RR_hip_roll: 0.0, RR_hip_pitch: 0.8, RR_knee: -2.72
     }
 horizon: {duration: 0.6, dt: 0.01, frames_per_span: 4}
 environment:
@@ -35,3 +36,4 @@ objectives:
      waypoints: [{time: 0.2, position: [0.3, 0.15, 0.0]}, {time: 0.45, position: [0.4, 0.15, 0.05]}]}
   - {type: nominal_pose, weight: 0.5, joints: {FL_knee: -1.4}}
   - {type: smoothness, weight: 1.0e-5}
+  - {type: joint_limit, weight: 100}

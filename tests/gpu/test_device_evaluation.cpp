@@ -210,7 +210,7 @@ TEST(DeviceTermsOnHost, PortedTermsMatchTheCpuTermsOnEveryTask) {
     expect_term_values_match(c, tv, "host");
   }
   // The tasks above must exercise every term type and a fixed base, or this test proves less.
-  EXPECT_EQ(seen.size(), 11u);
+  EXPECT_EQ(seen.size(), 12u);
   EXPECT_TRUE(fixed_base);
 }
 
