@@ -1,8 +1,9 @@
-// `trajopt simulate TASK [--torques FILE.csv | --hold] [--start RESULT.json] [--one-step] [--duration S]
-// [--out DIR] [--set k=v]...`: runs the task's robot forward through the discrete dynamics
-// (core/sim/simulator.hpp) from its initial pose at rest (or a result's first two frames), with
-// zero torques, a PD hold of the initial pose or a torque table, and writes trajectory.csv /
-// result.json like `run` does. --one-step instead checks every frame of the --start result by
+// `trajopt simulate TASK [--torques FILE.csv [--track] | --hold] [--start RESULT.json] [--one-step]
+// [--duration S] [--out DIR] [--set k=v]...`: runs the task's robot forward through the discrete
+// dynamics (core/sim/simulator.hpp) from its initial pose at rest (or a result's first two
+// frames), with zero torques, a PD hold of the initial pose, a torque table, or a torque table
+// with PD tracking of the --start result's motion, and writes trajectory.csv / result.json like
+// `run` does. --one-step instead checks every frame of the --start result by
 // one step from its own two previous frames (core/sim/one_step_check.hpp) and writes one_step.csv.
 #include <spdlog/spdlog.h>
 
@@ -25,6 +26,43 @@ namespace trajopt::app {
 namespace {
 
 nlohmann::json vec(const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
+
+// How hard a tracking replay had to correct: the feedback torque (the simulated joint torque less
+// the table's feed-forward) over frames 2.., and the root's distance from the reference.
+struct TrackingSummary {
+  double peak_feedback = 0.0;      // [N m or N]
+  std::string peak_joint;
+  double rms_ratio = 0.0;          // RMS feedback / RMS feed-forward [-]
+  double max_root_distance = 0.0;  // [m], over the reference's frames
+};
+
+TrackingSummary summarize_tracking(const Trajectory& tr, const TorqueSource& src, const RobotModel& model) {
+  TrackingSummary t;
+  const int nr = model.num_root(), nu = model.num_actuated();
+  const Eigen::MatrixXd& tau = src.table.tau;
+  std::vector<int> column(static_cast<size_t>(nu), -1);
+  for (size_t c = 0; c < src.table.joints.size(); ++c)
+    column[static_cast<size_t>(model.find_coord(src.table.joints[c]) - nr)] = static_cast<int>(c);
+  double fb2 = 0.0, ff2 = 0.0;
+  for (int i = 2; i < tr.num_frames(); ++i) {
+    const Eigen::Index row = std::min<Eigen::Index>(i, tau.rows() - 1);
+    for (int j = 0; j < nu; ++j) {
+      const int c = column[static_cast<size_t>(j)];
+      const double ff = c >= 0 && tau.rows() > 0 ? tau(row, c) : 0.0;
+      const double fb = tr.U(j, i) - ff;
+      fb2 += fb * fb;
+      ff2 += ff * ff;
+      if (std::abs(fb) > t.peak_feedback) {
+        t.peak_feedback = std::abs(fb);
+        t.peak_joint = model.coord_names[static_cast<size_t>(nr + j)];
+      }
+    }
+    if (nr >= 3 && i < src.X_track.cols())
+      t.max_root_distance = std::max(t.max_root_distance, (tr.X.col(i).head<3>() - src.X_track.col(i).head<3>()).norm());
+  }
+  t.rms_ratio = ff2 > 0.0 ? std::sqrt(fb2 / ff2) : 0.0;
+  return t;
+}
 
 // A step that reproduces its frame to rounding lands within these of it; anything further found
 // another solution of the step equations (or none).
@@ -65,7 +103,7 @@ int run_one_step(Simulator& simulator, const Eigen::MatrixXd& X, const RobotMode
 Runner add_simulate(CLI::App& app) {
   struct Options {
     std::string task, torques, start, out;
-    bool hold = false, one_step = false;
+    bool hold = false, one_step = false, track = false;
     double duration = 0.0, kp = -1.0, kd = -1.0;
     std::vector<std::string> overrides, package_path;
   };
@@ -81,12 +119,17 @@ Runner add_simulate(CLI::App& app) {
                  "Start from this result.json's first two frames (its start pose and velocity) instead of the "
                  "task's initial pose at rest: replaying a result's torques needs its own start")
       ->check(CLI::ExistingFile);
+  app.add_flag("--track", opt->track,
+               "With --torques and --start: add PD feedback (--kp, --kd) towards the --start result's joint motion, "
+               "a replay that corrects its drift; logs how large the feedback gets against the feed-forward");
   app.add_flag("--one-step", opt->one_step,
                "Check the --start result frame by frame: one step from its own two previous frames with the "
                "--torques, compared with its next frame; writes one_step.csv instead of a trajectory");
-  app.add_option("--kp", opt->kp, "PD hold stiffness [N m/rad] for every joint (default 10 x total mass)")
+  app.add_option("--kp", opt->kp,
+                 "PD stiffness of --hold or --track [N m/rad] for every joint (default 10 x total mass)")
       ->check(CLI::NonNegativeNumber);
-  app.add_option("--kd", opt->kd, "PD hold damping [N m s/rad] for every joint (default 0.5 x total mass)")
+  app.add_option("--kd", opt->kd,
+                 "PD damping of --hold or --track [N m s/rad] for every joint (default 0.5 x total mass)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--duration", opt->duration, "Simulated time [s] (default the task's horizon.duration)")
       ->check(CLI::PositiveNumber);
@@ -114,6 +157,9 @@ Runner add_simulate(CLI::App& app) {
     const std::string& start_file = opt->start;
     if (opt->one_step && (start_file.empty() || opt->torques.empty()))
       throw InputError("--one-step", "", "needs the result to check (--start RESULT.json) and its torques (--torques)");
+    if (opt->track && (start_file.empty() || opt->torques.empty()))
+      throw InputError("--track", "", "needs the result to track (--start RESULT.json) and its torques (--torques)");
+    if (opt->track && opt->one_step) throw InputError("--track", "", "--track and --one-step exclude each other");
     ResultConfigurations ref;
     if (!start_file.empty()) {
       ref = read_result_configurations(start_file, model);
@@ -128,18 +174,21 @@ Runner add_simulate(CLI::App& app) {
 
     TorqueSource source;
     std::string mode = "zero";
+    PdGains gains = default_pd_gains(model);
+    if (opt->kp >= 0.0) gains.kp.setConstant(opt->kp);
+    if (opt->kd >= 0.0) gains.kd.setConstant(opt->kd);
     if (opt->hold) {
-      PdGains gains = default_pd_gains(model);
-      if (opt->kp >= 0.0) gains.kp.setConstant(opt->kp);
-      if (opt->kd >= 0.0) gains.kd.setConstant(opt->kd);
       source = TorqueSource::pd_hold(setup.x_initial, gains);
       mode = "pd_hold";
+    } else if (opt->track) {
+      source = TorqueSource::tracking(read_torque_table(opt->torques, model, dt), ref.X, gains);
+      mode = "tracking";
     } else if (!opt->torques.empty()) {
       source = TorqueSource::from_table(read_torque_table(opt->torques, model, dt));
       mode = "table";
     }
-    if (!opt->hold && (opt->kp >= 0.0 || opt->kd >= 0.0))
-      throw InputError("--kp/--kd", "", "the PD gains apply only with --hold");
+    if (!opt->hold && !opt->track && (opt->kp >= 0.0 || opt->kd >= 0.0))
+      throw InputError("--kp/--kd", "", "the PD gains apply only with --hold or --track");
 
     SimulatorOptions so;
     so.threads = setup.task.solver.threads;
@@ -160,12 +209,23 @@ Runner add_simulate(CLI::App& app) {
     const SimulationStats& st = sim.stats;
 
     nlohmann::json torques_info = {{"mode", mode}};
-    if (mode == "pd_hold") {
+    if (mode == "pd_hold" || mode == "tracking") {
       torques_info["kp"] = vec(simulator.gains().kp);
       torques_info["kd"] = vec(simulator.gains().kd);
-      torques_info["reference"] = "initial pose";
+      torques_info["reference"] = mode == "pd_hold" ? "initial pose" : start_file;
     }
-    if (mode == "table") {
+    std::string tracking_line;
+    if (mode == "tracking") {
+      const TrackingSummary t = summarize_tracking(tr, source, model);
+      torques_info["feedback"] = {{"peak", t.peak_feedback},
+                                  {"peak_joint", t.peak_joint},
+                                  {"rms_feedback_over_rms_feedforward", t.rms_ratio},
+                                  {"max_root_distance", t.max_root_distance}};
+      tracking_line = fmt::format("; tracking: root within {:.1f} mm of the reference, feedback peak {:.3g} ({}), "
+                                  "RMS feedback / RMS feed-forward {:.3f}",
+                                  1e3 * t.max_root_distance, t.peak_feedback, t.peak_joint, t.rms_ratio);
+    }
+    if (mode == "table" || mode == "tracking") {
       torques_info["file"] = opt->torques;
       torques_info["joints"] = source.table.joints;
       torques_info["rows"] = source.table.tau.rows();
@@ -205,9 +265,9 @@ Runner add_simulate(CLI::App& app) {
       spdlog::debug("{} frames needed a Newton fallback (restart, or continuation on the contact smoothing or the friction), the first {}",
                     st.rescued.size(), st.rescued.front());
     spdlog::info("{}: simulated {} frames ({} s, dt {} s, torques {}) in {:.3f} s ({} Newton iterations): max "
-                 "penetration {:.2f} mm, {}; wrote {}",
+                 "penetration {:.2f} mm, {}{}; wrote {}",
                  setup.task.name, frames, duration, dt, mode, st.wall_time, st.total_iterations, 1e3 * max_pen, height,
-                 out);
+                 tracking_line, out);
     return exit_code::kSuccess;
   };
 }

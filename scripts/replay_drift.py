@@ -11,7 +11,12 @@ replay leaves: the growth rate of the deviation (a least-squares line through lo
 against time where the distance is between 1e-10 and 1e-3 m: an open-loop unstable motion
 amplifies any rounding by e^(rate t)), and `trajopt simulate --one-step` (how many frames one
 step from the result's own history reproduces: a frame it does not is one where the step
-equations have another solution). Exit code 0; the numbers are the result (a measurement, not a test).
+equations have another solution). Last, the same torques with PD feedback towards the optimized
+joint motion (`trajopt simulate --track`, gains --kp / --kd, default 10 and 0.5 x the total
+mass): how close the root stays and how much feedback that takes against the feed-forward. A
+motion that tracks with next to no feedback is a solution of the dynamics with its own torques
+that open-loop rounding alone would leave. Exit code 0; the numbers are the result (a
+measurement, not a test).
 """
 import argparse
 import csv
@@ -35,6 +40,8 @@ def main():
     ap.add_argument("--duration", type=float, default=1.0, help="replayed time [s] (default 1)")
     ap.add_argument("--trajopt", default=os.path.join(os.path.dirname(__file__), "..", "build", "apps", "trajopt"))
     ap.add_argument("--set", action="append", default=[], help="task overrides the optimization used")
+    ap.add_argument("--kp", type=float, help="tracking stiffness [N m/rad] (default 10 x total mass)")
+    ap.add_argument("--kd", type=float, help="tracking damping [N m s/rad] (default 0.5 x total mass)")
     a = ap.parse_args()
     optimized = read_root(os.path.join(a.result_dir, "trajectory.csv"))
     with tempfile.TemporaryDirectory() as tmp:
@@ -42,12 +49,30 @@ def main():
                "--start", os.path.join(a.result_dir, "result.json"), "--duration", str(a.duration), "--out", tmp]
         for s in a.set:
             cmd += ["--set", s]
-        subprocess.run(cmd, check=True)
-        simulated = read_root(os.path.join(tmp, "trajectory.csv"))
+        open_loop = subprocess.run(cmd, capture_output=True, text=True)
+        stopped = None
+        if open_loop.returncode != 0:  # a step without a solution: say where, and go on with the rest
+            stopped = next((l.split("] ", 2)[-1] for l in open_loop.stderr.splitlines() + open_loop.stdout.splitlines()
+                            if "error" in l), "trajopt simulate failed with exit code %d" % open_loop.returncode)
+            simulated = []
+        else:
+            simulated = read_root(os.path.join(tmp, "trajectory.csv"))
         one_step = subprocess.run(cmd[:1] + ["simulate"] + cmd[3:] + ["--one-step"], capture_output=True, text=True,
                                   check=True)
         summary = [l.split("] ", 2)[-1].split("; wrote")[0] for l in one_step.stdout.splitlines() + one_step.stderr.splitlines()
                    if "reproduces" in l]
+        track_cmd = cmd[:1] + ["simulate"] + cmd[3:] + ["--track"]
+        if a.kp is not None:
+            track_cmd += ["--kp", str(a.kp)]
+        if a.kd is not None:
+            track_cmd += ["--kd", str(a.kd)]
+        tracked = subprocess.run(track_cmd, capture_output=True, text=True)
+        for l in tracked.stdout.splitlines() + tracked.stderr.splitlines():
+            if "tracking:" in l:
+                summary.append("tracked (" + ("kp %g" % a.kp if a.kp is not None else "default gains") + "): " +
+                               l.split("tracking: ", 1)[1].split("; wrote")[0])
+            elif "error" in l:
+                summary.append("tracked: " + l.split("] ", 2)[-1])
     worst, marks, growth = 0.0, {}, []
     checkpoints = [t for t in (0.1, 0.25, 0.5, 1.0, 2.0, 4.0) if t <= a.duration + 1e-9]
     for (t, x, y, z), (_, xo, yo, zo) in zip(simulated, optimized):
@@ -58,7 +83,10 @@ def main():
         for c in checkpoints:
             if c not in marks and t >= c - 1e-9:
                 marks[c] = worst
-    print(" ".join(f"{c:g}s: {1e3 * marks.get(c, worst):.1f} mm" for c in checkpoints) + f" | max {1e3 * worst:.1f} mm")
+    if stopped:
+        print("open loop: " + stopped[:240])
+    else:
+        print(" ".join(f"{c:g}s: {1e3 * marks.get(c, worst):.1f} mm" for c in checkpoints) + f" | max {1e3 * worst:.1f} mm")
     if len(growth) >= 3:
         mt = sum(t for t, _ in growth) / len(growth)
         ml = sum(l for _, l in growth) / len(growth)

@@ -49,6 +49,15 @@ TorqueSource TorqueSource::from_table(TorqueTable table) {
   return s;
 }
 
+TorqueSource TorqueSource::tracking(TorqueTable table, Eigen::MatrixXd X_track, PdGains gains) {
+  TorqueSource s;
+  s.mode = TorqueMode::Tracking;
+  s.table = std::move(table);
+  s.X_track = std::move(X_track);
+  s.gains = std::move(gains);
+  return s;
+}
+
 Simulator::Simulator(const DynamicsModel& model, TorqueSource torques, SimulatorOptions options)
     : model_(model), active_(&model_), torques_(std::move(torques)), options_(options) {
   if (model_.robot == nullptr) throw std::invalid_argument("simulator: the dynamics model has no robot");
@@ -61,17 +70,22 @@ Simulator::Simulator(const DynamicsModel& model, TorqueSource torques, Simulator
     throw std::invalid_argument("simulator: the dynamics model is not finalized (call DynamicsModel::finalize)");
   if (!(model_.dt > 0.0)) throw std::invalid_argument("simulator: dt must be > 0");
 
-  if (torques_.mode == TorqueMode::PdHold) {
-    if (torques_.x_ref.size() != n_)
-      throw std::invalid_argument("simulator: PD hold reference has " + std::to_string(torques_.x_ref.size()) +
-                                  " entries, the robot " + std::to_string(n_) + " coordinates");
+  const bool pd = torques_.mode == TorqueMode::PdHold || torques_.mode == TorqueMode::Tracking;
+  if (torques_.mode == TorqueMode::PdHold && torques_.x_ref.size() != n_)
+    throw std::invalid_argument("simulator: PD hold reference has " + std::to_string(torques_.x_ref.size()) +
+                                " entries, the robot " + std::to_string(n_) + " coordinates");
+  if (torques_.mode == TorqueMode::Tracking && (torques_.X_track.rows() != n_ || torques_.X_track.cols() < 2))
+    throw std::invalid_argument("simulator: the tracked motion must have " + std::to_string(n_) +
+                                " rows and at least 2 frames, got " + std::to_string(torques_.X_track.rows()) + " x " +
+                                std::to_string(torques_.X_track.cols()));
+  if (pd) {
     const PdGains def = default_pd_gains(robot);
     gains_.kp = torques_.gains.kp.size() ? torques_.gains.kp : def.kp;
     gains_.kd = torques_.gains.kd.size() ? torques_.gains.kd : def.kd;
     if (gains_.kp.size() != nu || gains_.kd.size() != nu)
       throw std::invalid_argument("simulator: PD gains need one entry per actuated joint (" + std::to_string(nu) + ")");
   }
-  if (torques_.mode == TorqueMode::Table) {
+  if (torques_.mode == TorqueMode::Table || torques_.mode == TorqueMode::Tracking) {
     const TorqueTable& t = torques_.table;
     if (t.tau.cols() != static_cast<Eigen::Index>(t.joints.size()))
       throw std::invalid_argument("simulator: torque table has " + std::to_string(t.joints.size()) + " names for " +
@@ -140,12 +154,25 @@ double Simulator::residual_at(int i, bool derivatives) {
       }
       break;
     }
-    case TorqueMode::Table: {
+    case TorqueMode::Table:
+    case TorqueMode::Tracking: {
       const Eigen::MatrixXd& tau = torques_.table.tau;
-      if (tau.rows() == 0) break;
-      const Eigen::Index row = std::min<Eigen::Index>(i, tau.rows() - 1);
-      for (size_t c = 0; c < table_coord_.size(); ++c)
-        u_(table_coord_[c] - nr_) = tau(row, static_cast<Eigen::Index>(c));
+      if (tau.rows() > 0) {
+        const Eigen::Index row = std::min<Eigen::Index>(i, tau.rows() - 1);
+        for (size_t c = 0; c < table_coord_.size(); ++c)
+          u_(table_coord_[c] - nr_) = tau(row, static_cast<Eigen::Index>(c));
+      }
+      if (torques_.mode == TorqueMode::Table) break;
+      const Eigen::MatrixXd& R = torques_.X_track;
+      const Eigen::Index last = R.cols() - 1;
+      const Eigen::Index f = std::min<Eigen::Index>(i, last), fp = std::min<Eigen::Index>(i - 1, last);
+      const double dt = model_.dt;
+      for (int j = 0; j < n_ - nr_; ++j) {
+        const double q = X_(nr_ + j, 2), qp = X_(nr_ + j, 1);
+        const double qr = R(nr_ + j, f), qrp = R(nr_ + j, fp);  // at rest beyond the reference
+        u_(j) += gains_.kp(j) * (qr - q) - gains_.kd(j) * ((q - qp) - (qr - qrp)) / dt;
+        du_(j) = -(gains_.kp(j) + gains_.kd(j) / dt);
+      }
       break;
     }
   }

@@ -48,6 +48,12 @@ enum class TorqueMode {
   Zero,    // passive: u = 0
   PdHold,  // u = Kp (q_ref - q_i) - Kd (q_i - q_{i-1}) / dt, evaluated implicitly at x_i
   Table,   // u_i from a TorqueTable
+  // u_i from a TorqueTable plus PD feedback towards a reference motion x_ref,i (its joints):
+  // u = tau_i + Kp (q_ref,i - q_i) - Kd ((q_i - q_{i-1}) - (q_ref,i - q_ref,i-1)) / dt, at x_i.
+  // A replay that corrects its drift: how much feedback it needs says how far the feed-forward
+  // alone is from reproducing the reference (an open-loop replay of a legged motion diverges:
+  // docs/results.md). Frames beyond the reference hold its last frame at rest.
+  Tracking,
 };
 
 // Per actuated joint gains in coordinate order (n_u entries each).
@@ -68,12 +74,14 @@ PdGains default_pd_gains(const RobotModel& model);
 struct TorqueSource {
   TorqueMode mode = TorqueMode::Zero;
   Eigen::VectorXd x_ref;  // PdHold: a full configuration (n); its joint entries are held
-  PdGains gains;          // PdHold: empty vectors = default_pd_gains
-  TorqueTable table;      // Table
+  PdGains gains;          // PdHold, Tracking: empty vectors = default_pd_gains
+  TorqueTable table;      // Table, Tracking: the feed-forward
+  Eigen::MatrixXd X_track;  // Tracking: the reference motion, n x F (F >= 2)
 
   static TorqueSource zero() { return {}; }
   static TorqueSource pd_hold(const Eigen::VectorXd& x_ref, PdGains gains = {});
   static TorqueSource from_table(TorqueTable table);
+  static TorqueSource tracking(TorqueTable table, Eigen::MatrixXd X_track, PdGains gains = {});
 };
 
 struct SimulatorOptions {

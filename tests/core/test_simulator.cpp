@@ -357,6 +357,38 @@ TEST_F(SimulatorTest, ResimulatingWithItsOwnTorquesReproducesTheMotion) {
   EXPECT_LT(diff, 1e-6);
 }
 
+// ---- tracking: a table of torques plus PD feedback towards a reference ------------------------
+// Tracking a simulated motion with its own torques reproduces it with no feedback at all; with
+// zero feed-forward the feedback alone holds the dropped quadruped near the reference, where the
+// same zero torques open loop let it collapse.
+TEST_F(SimulatorTest, TrackingReproducesAMotionAndItsFeedbackCorrectsAWrongFeedForward) {
+  const TaskSetup s = quadruped("track", kQuadrupedStanding + 0.05, 0.0, 0.0, 0.8, 0.5, 0.01);
+  const DynamicsModel dm = s.dynamics_model();
+  const int F = frames_of(s);
+  const Simulation a = simulate(dm, s.x_initial, F, TorqueSource::pd_hold(s.x_initial));
+  TorqueTable table;
+  for (int j = s.model.num_root(); j < s.model.num_coords(); ++j)
+    table.joints.push_back(s.model.coord_names[static_cast<size_t>(j)]);
+  table.tau = a.trajectory.U.transpose();
+  const Eigen::MatrixXd& X = a.trajectory.X;
+  const Simulation b = simulate(dm, s.x_initial, F, TorqueSource::tracking(table, X));
+  EXPECT_LT((b.trajectory.X - X).cwiseAbs().maxCoeff(), 1e-7);
+  EXPECT_LT((b.trajectory.U - a.trajectory.U).cwiseAbs().maxCoeff(), 1e-5) << "no feedback where nothing drifts";
+
+  TorqueTable zero = table;
+  zero.tau.setZero();
+  const Simulation open = simulate(dm, s.x_initial, F, TorqueSource::from_table(zero));
+  const Simulation fed = simulate(dm, s.x_initial, F, TorqueSource::tracking(zero, X));
+  const double h_ref = X(2, F - 1), h_open = open.trajectory.X(2, F - 1), h_fed = fed.trajectory.X(2, F - 1);
+  std::printf("tracking with zero feed-forward: final root height %.4f m (reference %.4f, open loop %.4f)\n", h_fed,
+              h_ref, h_open);
+  EXPECT_LT(std::abs(h_fed - h_ref), 0.3 * std::abs(h_open - h_ref));
+  EXPECT_GT((fed.trajectory.U).cwiseAbs().maxCoeff(), 1.0) << "the feedback carried the weight";
+
+  EXPECT_THROW(Simulator(dm, TorqueSource::tracking(table, X.topRows(3))), std::invalid_argument);
+  EXPECT_THROW(Simulator(dm, TorqueSource::tracking(table, X.leftCols(1))), std::invalid_argument);
+}
+
 // ---- the one-step check: a step from a motion's own history lands on its next frame --------
 // A simulated motion (the dropped quadruped under a PD hold, replayed as a table of its torques)
 // is reproduced frame by frame; a frame moved by 1 mrad is found at that frame and not before.

@@ -264,6 +264,14 @@ TEST_F(ResultIo, SimulateCommandWritesAndClosesTheLoop) {
   EXPECT_NE(r.output.find("reproduces 59 of 59 frames"), std::string::npos) << r.output;
   const std::string one_step = slurp(dir_ / "one" / "one_step.csv");
   EXPECT_EQ(std::count(one_step.begin(), one_step.end(), '\n'), 60) << one_step;
+  // --track follows the hold result with its own torques: no feedback needed.
+  r = testing::run_trajopt({"simulate", task_, "--torques", (a / "trajectory.csv").string(), "--start",
+                            (a / "result.json").string(), "--track", "--kp", "5", "--out", (dir_ / "tracked").string()});
+  ASSERT_EQ(r.rc, 0) << r.output;
+  EXPECT_NE(r.output.find("tracking: root within 0.0 mm"), std::string::npos) << r.output;
+  EXPECT_EQ(nlohmann::json::parse(slurp(dir_ / "tracked" / "result.json"))["solver"]["torques"]["mode"], "tracking");
+  r = testing::run_trajopt({"simulate", task_, "--torques", (a / "trajectory.csv").string(), "--track"});
+  EXPECT_EQ(r.rc, 2) << r.output;
   r = testing::run_trajopt({"simulate", task_, "--torques", (a / "trajectory.csv").string(), "--one-step"});
   EXPECT_EQ(r.rc, 2) << r.output;
   EXPECT_NE(r.output.find("--one-step"), std::string::npos) << r.output;
