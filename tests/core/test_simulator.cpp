@@ -73,6 +73,14 @@ class SimulatorTest : public ::testing::Test {
 
 int frames_of(const TaskSetup& s) { return s.task.horizon.num_frames(); }
 
+// A trajectory's joint torques as a table, every actuated joint by name.
+TorqueTable torque_table_of(const RobotModel& model, const Trajectory& tr) {
+  TorqueTable table;
+  for (int j = model.num_root(); j < model.num_coords(); ++j) table.joints.push_back(model.coord_names[static_cast<size_t>(j)]);
+  table.tau = tr.U.transpose();
+  return table;
+}
+
 // ---- Whole-body quantities from link poses and mass moments (method.md section 1) ----------
 // A link's points move as P = R p + t; with m = int rho, s = int rho p, M = int rho p p^T,
 // every integral over the link is a closed form of (R, t) and (m, s, M). Velocities are the
@@ -347,10 +355,7 @@ TEST_F(SimulatorTest, ResimulatingWithItsOwnTorquesReproducesTheMotion) {
   const TaskSetup s = quadruped("loop", kQuadrupedStanding + 0.1, 0.0, 0.0, 0.8, 1.0, 0.005);
   const DynamicsModel dm = s.dynamics_model();
   const Simulation a = simulate(dm, s.x_initial, frames_of(s), TorqueSource::pd_hold(s.x_initial));
-  TorqueTable table;
-  for (int j = s.model.num_root(); j < s.model.num_coords(); ++j)
-    table.joints.push_back(s.model.coord_names[static_cast<size_t>(j)]);
-  table.tau = a.trajectory.U.transpose();
+  const TorqueTable table = torque_table_of(s.model, a.trajectory);
   const Simulation b = simulate(dm, s.x_initial, frames_of(s), TorqueSource::from_table(table));
   const double diff = (a.trajectory.X - b.trajectory.X).cwiseAbs().maxCoeff();
   std::printf("closed loop: max |X_pd - X_table| = %.2e over %d frames\n", diff, a.trajectory.num_frames());
@@ -366,10 +371,7 @@ TEST_F(SimulatorTest, TrackingReproducesAMotionAndItsFeedbackCorrectsAWrongFeedF
   const DynamicsModel dm = s.dynamics_model();
   const int F = frames_of(s);
   const Simulation a = simulate(dm, s.x_initial, F, TorqueSource::pd_hold(s.x_initial));
-  TorqueTable table;
-  for (int j = s.model.num_root(); j < s.model.num_coords(); ++j)
-    table.joints.push_back(s.model.coord_names[static_cast<size_t>(j)]);
-  table.tau = a.trajectory.U.transpose();
+  const TorqueTable table = torque_table_of(s.model, a.trajectory);
   const Eigen::MatrixXd& X = a.trajectory.X;
   const Simulation b = simulate(dm, s.x_initial, F, TorqueSource::tracking(table, X));
   EXPECT_LT((b.trajectory.X - X).cwiseAbs().maxCoeff(), 1e-7);
@@ -396,10 +398,7 @@ TEST_F(SimulatorTest, OneStepCheckReproducesASimulatedMotionAndFindsAMovedFrame)
   const TaskSetup s = quadruped("one_step", kQuadrupedStanding + 0.05, 0.0, 0.0, 0.8, 0.3, 0.01);
   const DynamicsModel dm = s.dynamics_model();
   const Simulation a = simulate(dm, s.x_initial, frames_of(s), TorqueSource::pd_hold(s.x_initial));
-  TorqueTable table;
-  for (int j = s.model.num_root(); j < s.model.num_coords(); ++j)
-    table.joints.push_back(s.model.coord_names[static_cast<size_t>(j)]);
-  table.tau = a.trajectory.U.transpose();
+  const TorqueTable table = torque_table_of(s.model, a.trajectory);
   Simulator sim(dm, TorqueSource::from_table(table));
   const Eigen::MatrixXd& X = a.trajectory.X;
   const std::vector<OneStepError> same = one_step_errors(sim, X, s.model.num_root());
