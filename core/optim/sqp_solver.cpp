@@ -167,6 +167,12 @@ SqpResult solve_sqp(SolverBackend& backend, const SqpOptions& o, const SqpCallba
   if (res.iterations == 0) {
     res.status = SqpStatus::IterationLimit;
     res.message = "no iterations were allowed";
+  } else if (res.message.empty()) {
+    // The last iterations ended on a rejected step (a KKT solve that failed, retried with more
+    // damping): the limit, not a failure; every decided status above has its message.
+    res.status = SqpStatus::IterationLimit;
+    res.message = "iteration limit reached with |C| " + fmt_g(v.c_inf / o.body_weight) + " of the body weight" +
+                  (last_failure.empty() ? std::string() : "; the last step: " + last_failure);
   }
   // A converged iterate is the answer; otherwise hand back the best one seen.
   if (res.status != SqpStatus::Converged && better(best, v)) {

@@ -6,6 +6,7 @@
 
 #include <Eigen/Dense>
 #include <random>
+#include <set>
 #include <string>
 #include <tuple>
 
@@ -14,6 +15,8 @@
 #include "core/optim/kkt_assembly.hpp"
 #include "core/optim/problem_builder.hpp"
 #include "core/optim/problem_evaluation.hpp"
+#include "core/optim/solver_backend.hpp"
+#include "core/optim/sqp_solver.hpp"
 #include "io/urdf_reader.hpp"
 #include "test_support.hpp"
 
@@ -213,6 +216,62 @@ TEST(JointLimitTerm, PricesTheExcursionAndMatchesCentralDifferences) {
     }
   EXPECT_EQ(term->spec().type, TermType::JointLimit);
   EXPECT_EQ(term->spec().limited.size(), static_cast<size_t>(n - nr));
+}
+
+// A backend scripted to fail its KKT solve on chosen calls, on f(c) = (c - 1)^2 / 2 (no
+// constraints): the SQP driver's status when the last iteration ends on such a failure.
+class ScriptedBackend final : public SolverBackend {
+ public:
+  explicit ScriptedBackend(std::set<int> fail_on) : fail_on_(std::move(fail_on)) {}
+  std::string name() const override { return "scripted"; }
+  void set_iterate(const Eigen::MatrixXd& C) override { c_ = C(0, 0); }
+  Eigen::MatrixXd iterate() const override { return Eigen::MatrixXd::Constant(1, 1, c_); }
+  PointValues evaluate() override { return at(c_); }
+  StepInfo compute_step(double gamma, double) override {
+    StepInfo s;
+    if (fail_on_.count(++calls_)) {
+      s.failure = "scripted singular block";
+      return s;
+    }
+    s.ok = true;
+    dc_ = -(c_ - 1.0) / (1.0 + gamma);
+    s.grad_dot_step = (c_ - 1.0) * dc_;
+    s.step_inf = std::abs(dc_);
+    s.stationarity = std::abs(c_ - 1.0);
+    s.model_decrease = -(s.grad_dot_step + 0.5 * dc_ * dc_);
+    return s;
+  }
+  PointValues trial(double alpha) override { return at(c_ + alpha * dc_); }
+  void accept(double alpha) override { c_ += alpha * dc_; }
+  std::vector<std::pair<std::string, double>> term_values() const override { return {}; }
+  BackendTimings timings() const override { return {}; }
+  void set_contact_params(const ContactParams&) override {}
+
+ private:
+  static PointValues at(double c) { return {0.5 * (c - 1.0) * (c - 1.0), 0.0, 0.0, true}; }
+  std::set<int> fail_on_;
+  int calls_ = 0;
+  double c_ = 3.0, dc_ = 0.0;
+};
+
+// Found on the GPU machine (2026-12-15): a solve whose last allowed iteration was a rejected
+// KKT solve came back as "failed" with no message. It is the iteration limit, and says why.
+TEST(SqpDriver, ARejectedLastStepIsTheIterationLimitWithItsReason) {
+  SqpOptions o;
+  o.max_iterations = 3;
+  o.tol_relative_decrease = 0.0;
+  o.tol_stationarity = 0.0;
+  ScriptedBackend last_fails({3});
+  const SqpResult r = solve_sqp(last_fails, o, {});
+  EXPECT_EQ(r.status, SqpStatus::IterationLimit) << r.message;
+  EXPECT_NE(r.message.find("scripted singular block"), std::string::npos) << r.message;
+  EXPECT_LT(r.f, 0.5 * 2.0 * 2.0) << "the two accepted steps are kept";
+
+  ScriptedBackend always_fails({1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12});
+  o.max_iterations = 20;
+  const SqpResult f = solve_sqp(always_fails, o, {});
+  EXPECT_EQ(f.status, SqpStatus::Failed) << "a solve that never steps is a failure";
+  EXPECT_NE(f.message.find("more damping did not help"), std::string::npos) << f.message;
 }
 
 TEST(PerFrameConstraints, HoldEveryFramesRootWrenchExactlyOnce) {
