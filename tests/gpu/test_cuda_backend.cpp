@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -74,9 +75,16 @@ TEST_P(CudaBackendTest, FirstFiveIteratesMatchTheCpu) {
       backend = std::make_unique<CpuBackend>(*c.problem);
     else
       backend = std::make_unique<gpu::CudaBackend>(*c.problem);
+    // The first five accepted steps: the tasks' small initial damping makes the first KKT solves
+    // of the hexapod and the humanoid fail (rejected, retried with more damping) on both backends.
     SqpCallbacks cb;
-    cb.on_iteration = [&](const IterationRecord&) { iterates[b].push_back(backend->iterate()); };
-    const SqpResult r = solve_sqp(*backend, options_of(c, 5), cb);
+    std::atomic<bool> five{false};
+    cb.stop = &five;
+    cb.on_iteration = [&](const IterationRecord&) {
+      iterates[b].push_back(backend->iterate());
+      if (iterates[b].size() >= 5) five = true;
+    };
+    const SqpResult r = solve_sqp(*backend, options_of(c, 40), cb);
     EXPECT_NE(r.status, SqpStatus::Failed) << backend->name() << ": " << r.message;
   }
   ASSERT_EQ(iterates[0].size(), iterates[1].size()) << "both backends accept the same number of steps";
