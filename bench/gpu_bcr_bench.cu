@@ -196,6 +196,7 @@ void breakdown(const DeviceBuffer<double>& dA, long D, long B, int reps) {
 int main(int argc, char** argv) {
   int reps = 5;
   bool cpu = false, split = false;
+  trajopt::gpu::BcrLu lu = DeviceBcr().lu();
   std::vector<Size> sizes;
   for (int a = 1; a < argc; ++a) {
     const std::string arg = argv[a];
@@ -203,12 +204,19 @@ int main(int argc, char** argv) {
       reps = std::max(1, std::atoi(argv[++a]));
     } else if (arg == "--cpu") {
       cpu = true;
+    } else if (arg == "--lu" && a + 1 < argc) {
+      const std::string v = argv[++a];
+      if (v != "own" && v != "cublas") {
+        std::fprintf(stderr, "gpu_bcr_bench: --lu takes own or cublas, got '%s'\n", v.c_str());
+        return 2;
+      }
+      lu = v == "own" ? trajopt::gpu::BcrLu::Own : trajopt::gpu::BcrLu::Cublas;
     } else if (arg == "--breakdown") {
       split = true;
     } else if (arg.find(':') != std::string::npos) {
       sizes.push_back({std::atol(arg.c_str()), std::atol(arg.c_str() + arg.find(':') + 1)});
     } else {
-      std::fprintf(stderr, "gpu_bcr_bench: unknown argument '%s' (usage: [--reps N] [--cpu] [--breakdown] [D:B ...])\n",
+      std::fprintf(stderr, "gpu_bcr_bench: unknown argument '%s' (usage: [--reps N] [--cpu] [--breakdown] [--lu own|cublas] [D:B ...])\n",
                    arg.c_str());
       return 2;
     }
@@ -218,8 +226,8 @@ int main(int argc, char** argv) {
   try {
     cudaDeviceProp prop{};
     TRAJOPT_CUDA_CHECK(cudaGetDeviceProperties(&prop, 0));
-    std::printf("device: %s, %d SMs; %d timed repetitions after one warm-up; 1 right-hand side\n", prop.name,
-                prop.multiProcessorCount, reps);
+    std::printf("device: %s, %d SMs; %d timed repetitions after one warm-up; 1 right-hand side; %s LU\n", prop.name,
+                prop.multiProcessorCount, reps, lu == trajopt::gpu::BcrLu::Own ? "own" : "cuBLAS");
     std::printf("%6s %5s %7s %12s %11s %9s %10s %10s %11s %9s\n", "D", "B", "levels", "factor GFLOP",
                 "factor ms", "GFLOP/s", "solve ms", "resid", "device MiB", cpu ? "cpu ms" : "");
     Rng rng{42};
@@ -231,6 +239,7 @@ int main(int argc, char** argv) {
       dA.upload(A.data(), A.size());
       db.resize(b.size());
       DeviceBcr bcr;
+      bcr.set_lu(lu);
       Timer t;
       double f_ms = 0.0, s_ms = 0.0;
       for (int r = 0; r <= reps; ++r) {  // r = 0: warm-up (allocations, cuBLAS's first calls)

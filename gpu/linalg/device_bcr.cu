@@ -5,7 +5,8 @@
 // Factorize, per level (8 launches):
 //   prep      W_j = [L_{2j} | L_{2j+1}^T] (B x 2B; zero right half when L_{2j+1} does not exist),
 //             A'_i = A_{2i} (copied into M_{k+1})
-//   getrf     LU with partial pivoting of the odd diagonal blocks, in place in M_k
+//   getrf     LU with partial pivoting of the odd diagonal blocks, in place in M_k (our batched_lu,
+//             or cuBLAS getrfBatched: DeviceBcr::set_lu)
 //   check     zero pivots / non-finite factors -> one status word (atomicMin: lowest level, then block)
 //   getrs     W_j <- A_{2j+1}^{-1} W_j  =  [F_{2j} | G_{2j+2}],  F_e = A_{e+1}^{-1} L_e, G_e = A_{e-1}^{-1} L_{e-1}^T
 //   gemm x 3  A'_i -= L_{2i-1} G_{2i},  A'_i -= L_{2i}^T F_{2i},  L'_i = -L_{2i+1} F_{2i}
@@ -26,6 +27,7 @@
 #include <string>
 #include <vector>
 
+#include "gpu/linalg/batched_lu.hpp"
 #include "gpu/linalg/bcr_errors.hpp"
 #include "gpu/linalg/device_bcr.hpp"
 #include "gpu/util/cuda_check.hpp"
@@ -162,6 +164,7 @@ int to_int(std::size_t v, const char* what) {
 struct DeviceBcr::Impl {
   cublasHandle_t handle = nullptr;
   bool factorized = false;
+  BcrLu lu = BcrLu::Cublas;
   long D = 0, B = 0;
 
   // Shape (host): blocks per level, offsets into the device buffers.
@@ -189,6 +192,15 @@ struct DeviceBcr::Impl {
 
   ~Impl() {
     if (handle) cublasDestroy(handle);
+  }
+
+  // LU of `batch` blocks of size Bi behind the device pointers `fac`, pivots into `piv`.
+  void getrf(double* const* fac, int Bi, int* piv, int batch, cudaStream_t stream) {
+    if (lu == BcrLu::Own) {
+      batched_lu(fac, Bi, piv, batch, stream);
+    } else {
+      TRAJOPT_CUBLAS_CHECK(cublasDgetrfBatched(handle, Bi, fac, Bi, piv, info.data(), batch));
+    }
   }
 
   [[nodiscard]] int last() const { return static_cast<int>(dk.size()) - 1; }
@@ -275,6 +287,12 @@ DeviceBcr::~DeviceBcr() = default;
 DeviceBcr::DeviceBcr(DeviceBcr&&) noexcept = default;
 DeviceBcr& DeviceBcr::operator=(DeviceBcr&&) noexcept = default;
 
+void DeviceBcr::set_lu(BcrLu lu) {
+  if (!impl_) impl_ = std::make_unique<Impl>();
+  impl_->lu = lu;
+}
+BcrLu DeviceBcr::lu() const { return impl_ ? impl_->lu : BcrLu::Cublas; }
+
 bool DeviceBcr::factorized() const { return impl_ && impl_->factorized; }
 long DeviceBcr::num_blocks() const { return impl_ ? impl_->D : 0; }
 long DeviceBcr::block_size() const { return impl_ ? impl_->B : 0; }
@@ -325,7 +343,7 @@ void DeviceBcr::factorize(const double* A, long D, long B, void* stream_ptr) {
 
     prep_level_kernel<<<n_odd + n_even, dim3(kTile, 8), 0, stream>>>(Mk, Mn, s.W.data(), dk, Bi, n_odd);
     TRAJOPT_CUDA_CHECK_LAUNCH();
-    TRAJOPT_CUBLAS_CHECK(cublasDgetrfBatched(s.handle, Bi, fac, Bi, piv, s.info.data(), n_odd));
+    s.getrf(fac, Bi, piv, n_odd, stream);
     check_factors_kernel<<<n_odd, kThreads, 0, stream>>>(fac, Bi, k, 1, 2, s.status.data());
     TRAJOPT_CUDA_CHECK_LAUNCH();
     int host_info = 0;
@@ -355,7 +373,7 @@ void DeviceBcr::factorize(const double* A, long D, long B, void* stream_ptr) {
   }
   // The single block of the last level.
   double* const* fac_last = s.ptrs.data() + s.fac_off[L];
-  TRAJOPT_CUBLAS_CHECK(cublasDgetrfBatched(s.handle, Bi, fac_last, Bi, s.piv.data() + s.piv_off[L], s.info.data(), 1));
+  s.getrf(fac_last, Bi, s.piv.data() + s.piv_off[L], 1, stream);
   check_factors_kernel<<<1, kThreads, 0, stream>>>(fac_last, Bi, L, 0, 1, s.status.data());
   TRAJOPT_CUDA_CHECK_LAUNCH();
 

@@ -11,6 +11,10 @@
 
 namespace trajopt::gpu {
 
+// Which LU factors the diagonal blocks: our batched kernel (gpu/linalg/batched_lu.hpp) or
+// cuBLAS's getrfBatched. Both write the same factor format; the solves use cuBLAS getrs either way.
+enum class BcrLu { Own, Cublas };
+
 class DeviceBcr {
  public:
   DeviceBcr();  // touches no device: the cuBLAS handle and workspaces come with the first factorize
@@ -32,6 +36,10 @@ class DeviceBcr {
   // b: device pointer, D*B x m column-major (leading dimension D*B); overwritten with A^{-1} b. Asynchronous on
   // `stream`. Throws std::logic_error before a successful factorize, std::invalid_argument for m < 0 or null b.
   void solve_in_place(double* b, long m = 1, void* stream = nullptr);
+
+  // Takes effect at the next factorize.
+  void set_lu(BcrLu lu);
+  [[nodiscard]] BcrLu lu() const;
 
   [[nodiscard]] bool factorized() const;
   [[nodiscard]] long num_blocks() const;  // D of the last factorize

@@ -22,7 +22,12 @@ namespace {
 
 using Eigen::Index;
 using Eigen::MatrixXd;
+using gpu::BcrLu;
 using gpu::DeviceBcr;
+
+// Both factorizations of the diagonal blocks: ours (gpu/linalg/batched_lu.hpp) and cuBLAS's.
+constexpr BcrLu kLus[] = {BcrLu::Own, BcrLu::Cublas};
+const char* lu_name(BcrLu lu) { return lu == BcrLu::Own ? "own LU" : "cuBLAS LU"; }
 using gpu::DeviceBuffer;
 using testing::SbtRng;
 
@@ -55,10 +60,12 @@ double rel_residual(const SbtMatrix& A, const MatrixXd& x, const MatrixXd& b) {
 }
 
 // The device and CPU solutions of A x = b for m = 1 and m = 3 right-hand sides (one factorization each side).
-void expect_matches_cpu(const SbtMatrix& A, SbtRng& rng) {
+void expect_matches_cpu(const SbtMatrix& A, SbtRng& rng, BcrLu lu) {
+  SCOPED_TRACE(lu_name(lu));
   BlockCyclicReduction cpu;
   cpu.factorize(A);
   DeviceBcr dev;
+  dev.set_lu(lu);
   DeviceBuffer<double> dA = upload(A);
   dev.factorize(dA.data(), A.num_blocks(), A.block_size());
   EXPECT_EQ(dev.num_levels(), cpu.num_levels());
@@ -107,17 +114,20 @@ TEST_P(DeviceBcrSizes, MatchesCpuOnSpdIndefiniteAndKkt) {
     const std::string shape = "D = " + std::to_string(D) + ", B = " + std::to_string(B);
     {
       SCOPED_TRACE(shape + ", SPD");
-      expect_matches_cpu(testing::random_dominant_sbt(D, B, true, rng), rng);
+      const SbtMatrix A = testing::random_dominant_sbt(D, B, true, rng);
+      for (const BcrLu lu : kLus) expect_matches_cpu(A, rng, lu);
     }
     {
       SCOPED_TRACE(shape + ", indefinite");
-      expect_matches_cpu(testing::random_dominant_sbt(D, B, false, rng), rng);
+      const SbtMatrix A = testing::random_dominant_sbt(D, B, false, rng);
+      for (const BcrLu lu : kLus) expect_matches_cpu(A, rng, lu);
     }
     // The quasi-definite KKT family needs both parts; the largest case is covered by the two above.
     if (B >= 2 && !(B >= 200 && D >= 300)) {
       SCOPED_TRACE(shape + ", KKT");
       const Index na = std::max<Index>(1, B / 3);
-      expect_matches_cpu(testing::random_kkt_sbt(D, B - na, na, 1e-4, rng), rng);
+      const SbtMatrix A = testing::random_kkt_sbt(D, B - na, na, 1e-4, rng);
+      for (const BcrLu lu : kLus) expect_matches_cpu(A, rng, lu);
     }
   }
 }
@@ -231,22 +241,26 @@ TEST(DeviceBcr, ReportsASingularInputBlockLikeTheCpu) {
   SbtMatrix A = testing::random_dominant_sbt(5, 7, false, rng);
   split_first_index(A.diag(3), 0.0);  // column 0 of A_3 is zero: an exact zero pivot at level 0
   const Failure cpu = cpu_failure(A);
-  DeviceBcr bcr;
-  const Failure dev = device_failure(bcr, A);
-  EXPECT_EQ(dev.level, 0);
-  EXPECT_EQ(dev.block, 3);
-  EXPECT_EQ(dev.level, cpu.level);
-  EXPECT_EQ(dev.block, cpu.block);
-  EXPECT_EQ(dev.input_block, cpu.input_block);
-  EXPECT_EQ(dev.rcond, 0.0);
-  EXPECT_FALSE(bcr.factorized());
-  double* no_rhs = nullptr;
-  EXPECT_THROW(bcr.solve_in_place(no_rhs, 1), std::logic_error);
+  for (const BcrLu lu : kLus) {
+    SCOPED_TRACE(lu_name(lu));
+    DeviceBcr bcr;
+    bcr.set_lu(lu);
+    const Failure dev = device_failure(bcr, A);
+    EXPECT_EQ(dev.level, 0);
+    EXPECT_EQ(dev.block, 3);
+    EXPECT_EQ(dev.level, cpu.level);
+    EXPECT_EQ(dev.block, cpu.block);
+    EXPECT_EQ(dev.input_block, cpu.input_block);
+    EXPECT_EQ(dev.rcond, 0.0);
+    EXPECT_FALSE(bcr.factorized());
+    double* no_rhs = nullptr;
+    EXPECT_THROW(bcr.solve_in_place(no_rhs, 1), std::logic_error);
 
-  // The same object factorizes a good matrix afterwards.
-  const SbtMatrix good = testing::random_dominant_sbt(5, 7, false, rng);
-  const MatrixXd b = rng.matrix(good.size(), 1);
-  EXPECT_LT(rel_residual(good, device_solve(bcr, good, b), b), 1e-10);
+    // The same object factorizes a good matrix afterwards.
+    const SbtMatrix good = testing::random_dominant_sbt(5, 7, false, rng);
+    const MatrixXd b = rng.matrix(good.size(), 1);
+    EXPECT_LT(rel_residual(good, device_solve(bcr, good, b), b), 1e-10);
+  }
 }
 
 TEST(DeviceBcr, ReportsASingularSchurComplementLikeTheCpu) {
@@ -261,33 +275,41 @@ TEST(DeviceBcr, ReportsASingularSchurComplementLikeTheCpu) {
   split_first_index(A.lower(1), 1.0);
   split_first_index(A.lower(2), 1.0);
   const Failure cpu = cpu_failure(A);
-  DeviceBcr bcr;
-  const Failure dev = device_failure(bcr, A);
-  EXPECT_EQ(dev.level, 1);
-  EXPECT_EQ(dev.block, 1);
-  EXPECT_EQ(dev.input_block, 2);
-  EXPECT_EQ(dev.level, cpu.level);
-  EXPECT_EQ(dev.block, cpu.block);
-  EXPECT_EQ(dev.input_block, cpu.input_block);
+  for (const BcrLu lu : kLus) {
+    SCOPED_TRACE(lu_name(lu));
+    DeviceBcr bcr;
+    bcr.set_lu(lu);
+    const Failure dev = device_failure(bcr, A);
+    EXPECT_EQ(dev.level, 1);
+    EXPECT_EQ(dev.block, 1);
+    EXPECT_EQ(dev.input_block, 2);
+    EXPECT_EQ(dev.level, cpu.level);
+    EXPECT_EQ(dev.block, cpu.block);
+    EXPECT_EQ(dev.input_block, cpu.input_block);
+  }
 }
 
 TEST(DeviceBcr, ReportsNonFiniteAndSingleBlockFailures) {
   SKIP_WITHOUT_GPU();
   SbtRng rng(13);
-  DeviceBcr bcr;
-  SbtMatrix A = testing::random_dominant_sbt(6, 5, false, rng);
-  A.diag(1)(2, 2) = std::numeric_limits<double>::quiet_NaN();
-  const Failure nan = device_failure(bcr, A);
-  EXPECT_EQ(nan.level, 0);
-  EXPECT_EQ(nan.block, 1);
-  EXPECT_TRUE(std::isnan(nan.rcond));
+  for (const BcrLu lu : kLus) {
+    SCOPED_TRACE(lu_name(lu));
+    DeviceBcr bcr;
+    bcr.set_lu(lu);
+    SbtMatrix A = testing::random_dominant_sbt(6, 5, false, rng);
+    A.diag(1)(2, 2) = std::numeric_limits<double>::quiet_NaN();
+    const Failure nan = device_failure(bcr, A);
+    EXPECT_EQ(nan.level, 0);
+    EXPECT_EQ(nan.block, 1);
+    EXPECT_TRUE(std::isnan(nan.rcond));
 
-  SbtMatrix one(1, 4);
-  one.setZero();  // D = 1: the last level's only block
-  const Failure single = device_failure(bcr, one);
-  EXPECT_EQ(single.level, 0);
-  EXPECT_EQ(single.block, 0);
-  EXPECT_EQ(single.level, cpu_failure(one).level);
+    SbtMatrix one(1, 4);
+    one.setZero();  // D = 1: the last level's only block
+    const Failure single = device_failure(bcr, one);
+    EXPECT_EQ(single.level, 0);
+    EXPECT_EQ(single.block, 0);
+    EXPECT_EQ(single.level, cpu_failure(one).level);
+  }
 }
 
 }  // namespace
