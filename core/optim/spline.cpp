@@ -1,7 +1,10 @@
 #include "core/optim/spline.hpp"
 
 #include <Eigen/Dense>
+#include <Eigen/SparseCholesky>
+#include <Eigen/SparseCore>
 #include <algorithm>
+#include <vector>
 #include <stdexcept>
 
 namespace trajopt {
@@ -64,8 +67,29 @@ Eigen::MatrixXd CubicBSpline::dense() const {
 }
 
 Eigen::MatrixXd CubicBSpline::fit(const Eigen::MatrixXd& X) const {
-  const Eigen::MatrixXd S = dense();
-  return S.colPivHouseholderQr().solve(X.transpose()).transpose();
+  // Least squares through the normal equations S^T S C^T = S^T X^T: S has four nonzeros per row,
+  // so S^T S is banded (seven diagonals) and SPD once there are at least as many frames as
+  // control points (2 or more frames per span and 2 or more spans), and a sparse LDL^T solves it
+  // in O(frames). A dense QR of S
+  // took minutes at 10000 frames (O(frames Z^2)); the B-spline basis is well conditioned, so the
+  // normal equations lose nothing that matters here.
+  const int Z = num_control_points();
+  if (frames_ < Z) {  // one knot span at 2 frames per span: fewer frames than control points
+    const Eigen::MatrixXd S = dense();
+    return S.colPivHouseholderQr().solve(X.transpose()).transpose();
+  }
+  std::vector<Eigen::Triplet<double>> t;
+  t.reserve(static_cast<size_t>(frames_) * 4);
+  for (int i = 0; i < frames_; ++i)
+    for (int q = 0; q < 4; ++q) t.emplace_back(i, first(i) + q, weights(i)[static_cast<size_t>(q)]);
+  Eigen::SparseMatrix<double> S(frames_, Z);
+  S.setFromTriplets(t.begin(), t.end());
+  const Eigen::SparseMatrix<double> St = S.transpose();
+  const Eigen::SparseMatrix<double> N = St * S;
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(N);
+  if (ldlt.info() != Eigen::Success) throw std::runtime_error("CubicBSpline::fit: the basis has dependent columns");
+  const Eigen::MatrixXd rhs = St * X.transpose();
+  return ldlt.solve(rhs).transpose();
 }
 
 }  // namespace trajopt

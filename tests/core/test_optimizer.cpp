@@ -378,6 +378,30 @@ INSTANTIATE_TEST_SUITE_P(Forms, KktTest,
                                   (std::get<1>(i.param) == ConstraintForm::PerFrame ? "PerFrame" : "Galerkin");
                          });
 
+// fit() solves the least-squares problem min |S C^T - X^T| (against a dense QR of S), recovers the
+// control points of frames that a spline generated, and handles one span (fewer frames than
+// control points) too.
+TEST(Spline, FitIsTheLeastSquaresControlPoints) {
+  std::mt19937 rng(5);
+  std::normal_distribution<double> g(0.0, 1.0);
+  for (const auto& [frames, spans] : {std::pair{401, 200}, std::pair{121, 30}, std::pair{3, 1}}) {
+    const CubicBSpline sp(frames, spans);
+    const int Z = sp.num_control_points();
+    Eigen::MatrixXd C(3, Z), X(3, frames);
+    for (int k = 0; k < C.size(); ++k) C.data()[k] = g(rng);
+    for (int k = 0; k < X.size(); ++k) X.data()[k] = g(rng);
+    const Eigen::MatrixXd S = sp.dense();
+    const Eigen::MatrixXd ref = S.colPivHouseholderQr().solve(X.transpose()).transpose();
+    const Eigen::MatrixXd fit = sp.fit(X);
+    SCOPED_TRACE(std::to_string(frames) + " frames, " + std::to_string(spans) + " spans");
+    EXPECT_LT((S * fit.transpose() - X.transpose()).norm(), (S * ref.transpose() - X.transpose()).norm() * (1 + 1e-9) + 1e-12);
+    if (frames >= Z) {
+      EXPECT_LT((fit - ref).cwiseAbs().maxCoeff(), 1e-9 * ref.cwiseAbs().maxCoeff());
+      EXPECT_LT((sp.fit(sp.evaluate(C)) - C).cwiseAbs().maxCoeff(), 1e-10 * C.cwiseAbs().maxCoeff());
+    }
+  }
+}
+
 TEST(Spline, BasisIsAPartitionOfUnityAndClamped) {
   for (int frames : {9, 21, 401}) {
     const CubicBSpline s(frames, CubicBSpline::spans_for(frames, 4));
