@@ -36,19 +36,15 @@ struct TrackingSummary {
   double max_root_distance = 0.0;  // [m], over the reference's frames
 };
 
-TrackingSummary summarize_tracking(const Trajectory& tr, const TorqueSource& src, const RobotModel& model) {
+TrackingSummary summarize_tracking(const Trajectory& tr, const Simulator& sim, const Eigen::MatrixXd& X_track,
+                                   const RobotModel& model) {
   TrackingSummary t;
   const int nr = model.num_root(), nu = model.num_actuated();
-  const Eigen::MatrixXd& tau = src.table.tau;
-  std::vector<int> column(static_cast<size_t>(nu), -1);
-  for (size_t c = 0; c < src.table.joints.size(); ++c)
-    column[static_cast<size_t>(model.find_coord(src.table.joints[c]) - nr)] = static_cast<int>(c);
   double fb2 = 0.0, ff2 = 0.0;
   for (int i = 2; i < tr.num_frames(); ++i) {
-    const Eigen::Index row = std::min<Eigen::Index>(i, tau.rows() - 1);
+    const Eigen::VectorXd u_ff = sim.feed_forward(i);
     for (int j = 0; j < nu; ++j) {
-      const int c = column[static_cast<size_t>(j)];
-      const double ff = c >= 0 && tau.rows() > 0 ? tau(row, c) : 0.0;
+      const double ff = u_ff(j);
       const double fb = tr.U(j, i) - ff;
       fb2 += fb * fb;
       ff2 += ff * ff;
@@ -57,8 +53,8 @@ TrackingSummary summarize_tracking(const Trajectory& tr, const TorqueSource& src
         t.peak_joint = model.coord_names[static_cast<size_t>(nr + j)];
       }
     }
-    if (nr >= 3 && i < src.X_track.cols())
-      t.max_root_distance = std::max(t.max_root_distance, (tr.X.col(i).head<3>() - src.X_track.col(i).head<3>()).norm());
+    if (nr >= 3 && i < X_track.cols())
+      t.max_root_distance = std::max(t.max_root_distance, (tr.X.col(i).head<3>() - X_track.col(i).head<3>()).norm());
   }
   t.rms_ratio = ff2 > 0.0 ? std::sqrt(fb2 / ff2) : 0.0;
   return t;
@@ -216,7 +212,7 @@ Runner add_simulate(CLI::App& app) {
     }
     std::string tracking_line;
     if (mode == "tracking") {
-      const TrackingSummary t = summarize_tracking(tr, source, model);
+      const TrackingSummary t = summarize_tracking(tr, simulator, ref.X, model);
       torques_info["feedback"] = {{"peak", t.peak_feedback},
                                   {"peak_joint", t.peak_joint},
                                   {"rms_feedback_over_rms_feedforward", t.rms_ratio},

@@ -4,8 +4,8 @@
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
 #include <algorithm>
-#include <vector>
 #include <stdexcept>
+#include <vector>
 
 namespace trajopt {
 

@@ -134,6 +134,30 @@ void Simulator::shift_window() {
   std::copy(kin_.v.begin() + n, kin_.v.end(), kin_.v.begin());
 }
 
+void Simulator::fill_feed_forward(int i, Eigen::Ref<Eigen::VectorXd> u) const {
+  u.setZero();
+  const Eigen::MatrixXd& tau = torques_.table.tau;
+  if ((torques_.mode != TorqueMode::Table && torques_.mode != TorqueMode::Tracking) || tau.rows() == 0) return;
+  const Eigen::Index row = std::min<Eigen::Index>(i, tau.rows() - 1);
+  for (size_t c = 0; c < table_coord_.size(); ++c) u(table_coord_[c] - nr_) = tau(row, static_cast<Eigen::Index>(c));
+}
+
+Eigen::VectorXd Simulator::feed_forward(int i) const {
+  Eigen::VectorXd u(n_ - nr_);
+  fill_feed_forward(i, u);
+  return u;
+}
+
+void Simulator::add_pd_feedback(const Eigen::Ref<const Eigen::VectorXd>& ref, const Eigen::Ref<const Eigen::VectorXd>& ref_prev) {
+  const double dt = model_.dt;
+  for (int j = 0; j < n_ - nr_; ++j) {
+    const double q = X_(nr_ + j, 2), qp = X_(nr_ + j, 1);
+    const double qr = ref(nr_ + j), qrp = ref_prev(nr_ + j);
+    u_(j) += gains_.kp(j) * (qr - q) - gains_.kd(j) * ((q - qp) - (qr - qrp)) / dt;
+    du_(j) = -(gains_.kp(j) + gains_.kd(j) / dt);
+  }
+}
+
 double Simulator::residual_at(int i, bool derivatives) {
   const auto k2 = 2 * static_cast<size_t>(K_), n2 = 2 * static_cast<size_t>(n_);
   forward_kinematics_frame(*model_.robot, X_.col(2), &kin_.R[k2], &kin_.t[k2], &kin_.a[n2], &kin_.v[n2]);
@@ -145,34 +169,17 @@ double Simulator::residual_at(int i, bool derivatives) {
   switch (torques_.mode) {
     case TorqueMode::Zero:
       break;
-    case TorqueMode::PdHold: {
-      const double dt = model_.dt;
-      for (int j = 0; j < n_ - nr_; ++j) {
-        const double q = X_(nr_ + j, 2), qp = X_(nr_ + j, 1);
-        u_(j) = gains_.kp(j) * (torques_.x_ref(nr_ + j) - q) - gains_.kd(j) * (q - qp) / dt;
-        du_(j) = -(gains_.kp(j) + gains_.kd(j) / dt);
-      }
+    case TorqueMode::PdHold:  // tracking a motion at rest at the reference pose
+      add_pd_feedback(torques_.x_ref, torques_.x_ref);
       break;
-    }
     case TorqueMode::Table:
+      fill_feed_forward(i, u_);
+      break;
     case TorqueMode::Tracking: {
-      const Eigen::MatrixXd& tau = torques_.table.tau;
-      if (tau.rows() > 0) {
-        const Eigen::Index row = std::min<Eigen::Index>(i, tau.rows() - 1);
-        for (size_t c = 0; c < table_coord_.size(); ++c)
-          u_(table_coord_[c] - nr_) = tau(row, static_cast<Eigen::Index>(c));
-      }
-      if (torques_.mode == TorqueMode::Table) break;
+      fill_feed_forward(i, u_);
       const Eigen::MatrixXd& R = torques_.X_track;
-      const Eigen::Index last = R.cols() - 1;
-      const Eigen::Index f = std::min<Eigen::Index>(i, last), fp = std::min<Eigen::Index>(i - 1, last);
-      const double dt = model_.dt;
-      for (int j = 0; j < n_ - nr_; ++j) {
-        const double q = X_(nr_ + j, 2), qp = X_(nr_ + j, 1);
-        const double qr = R(nr_ + j, f), qrp = R(nr_ + j, fp);  // at rest beyond the reference
-        u_(j) += gains_.kp(j) * (qr - q) - gains_.kd(j) * ((q - qp) - (qr - qrp)) / dt;
-        du_(j) = -(gains_.kp(j) + gains_.kd(j) / dt);
-      }
+      const Eigen::Index last = R.cols() - 1;  // at rest at its last frame beyond it
+      add_pd_feedback(R.col(std::min<Eigen::Index>(i, last)), R.col(std::min<Eigen::Index>(i - 1, last)));
       break;
     }
   }

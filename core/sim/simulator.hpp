@@ -141,6 +141,9 @@ class Simulator {
 
   [[nodiscard]] double weight_scale() const { return weight_scale_; }
   [[nodiscard]] const PdGains& gains() const { return gains_; }
+  // The torque table's torques at frame i (Table and Tracking; zero otherwise), per actuated
+  // coordinate: the feed-forward u_i the simulator applies before any feedback.
+  [[nodiscard]] Eigen::VectorXd feed_forward(int i) const;
 
  private:
   struct StepInfo {
@@ -152,6 +155,10 @@ class Simulator {
   StepInfo solve_current(int i);                   // window columns 0, 1 loaded; solves column 2
   bool newton(int i, StepInfo& info, std::string& why);  // from the current column 2
   double residual_at(int i, bool derivatives);     // kinematics + dynamics of column 2: |r|
+  void fill_feed_forward(int i, Eigen::Ref<Eigen::VectorXd> u) const;  // feed_forward without allocating
+  // Adds the PD feedback towards joint references (q_ref,i and q_ref,i-1, full configurations)
+  // to u_, evaluated at column 2, and its derivative to du_.
+  void add_pd_feedback(const Eigen::Ref<const Eigen::VectorXd>& ref, const Eigen::Ref<const Eigen::VectorXd>& ref_prev);
   void load_window_column(int c, const Eigen::VectorXd& x);
   void shift_window();
 
