@@ -109,9 +109,9 @@ Runner add_bench(CLI::App& app) {
   app.add_option("--json", opt->json, "Also write the results as JSON to this file");
   return [opt]() {
     nlohmann::json out = nlohmann::json::array();
-    std::cout << fmt::format("{:<16} {:>4} {:>7} {:>4} {:<6} {:>3} | {:>9} {:>9} {:>9} {:>9} {:>10} | {:>10} {:>9}\n", "task",
-                             "dof", "frames", "Z", "device", "thr", "eval ms", "assem ms", "bcr ms", "trial ms", "iter ms",
-                             "sparseLU ms", "dev MiB");
+    std::cout << fmt::format("{:<16} {:>4} {:>7} {:>4} {:<6} {:>3} | {:>9} {:>9} {:>9} {:>9} {:>6} {:>9} {:>10} | {:>10} {:>9}\n",
+                             "task", "dof", "frames", "Z", "device", "thr", "eval ms", "assem ms", "bcr ms", "fact ms",
+                             "solves", "trial ms", "iter ms", "sparseLU ms", "dev MiB");
     std::vector<std::string> horizons;  // --set overrides, one per measured size
     for (double d : opt->durations) horizons.push_back(fmt::format("horizon.duration={}", d));
     if (horizons.empty() && opt->frames.empty()) horizons.emplace_back();
@@ -139,7 +139,7 @@ Runner add_bench(CLI::App& app) {
           // One untimed warm-up iteration (allocations, cuBLAS handles, caches), then K timed
           // ones of what the solver does: evaluate with derivatives, build and solve the KKT
           // system, two line-search trials; the iterate does not move, so every one is alike.
-          std::vector<double> t_eval, t_asm, t_bcr, t_trial, t_iter;
+          std::vector<double> t_eval, t_asm, t_bcr, t_fact, t_trial, t_iter, n_solves;
           for (int k = 0; k <= opt->iterations; ++k) {
             const BackendTimings b0 = backend.timings();
             const auto t0 = Clock::now();
@@ -154,6 +154,8 @@ Runner add_bench(CLI::App& app) {
             t_eval.push_back(1e3 * (b1.evaluate - b0.evaluate));
             t_asm.push_back(1e3 * (b1.assemble - b0.assemble));
             t_bcr.push_back(1e3 * (b1.solve - b0.solve));
+            t_fact.push_back(1e3 * (b1.factorize - b0.factorize));
+            n_solves.push_back(static_cast<double>(b1.bcr_solves - b0.bcr_solves));
             t_trial.push_back(0.5e3 * (b1.line_search - b0.line_search));
             t_iter.push_back(total);
           }
@@ -170,15 +172,17 @@ Runner add_bench(CLI::App& app) {
             });
           }
           const std::string thr = device == Device::Cpu ? std::to_string(th) : std::string("-");
-          std::cout << fmt::format("{:<16} {:>4} {:>7} {:>4} {:<6} {:>3} | {:>9.3f} {:>9.3f} {:>9.3f} {:>9.3f} {:>10.3f} | {:>10} {:>9}\n",
+          std::cout << fmt::format("{:<16} {:>4} {:>7} {:>4} {:<6} {:>3} | {:>9.3f} {:>9.3f} {:>9.3f} {:>9.3f} {:>6.0f} {:>9.3f} {:>10.3f} | {:>10} {:>9}\n",
                                    setup.task.name, p.n(), p.num_frames(), p.num_control_points(), device_name, thr,
-                                   median(t_eval), median(t_asm), median(t_bcr), median(t_trial), median(t_iter),
+                                   median(t_eval), median(t_asm), median(t_bcr), median(t_fact), median(n_solves),
+                                   median(t_trial), median(t_iter),
                                    t_sparse >= 0 ? fmt::format("{:.2f}", t_sparse) : std::string("-"),
                                    device == Device::Cuda ? fmt::format("{:.0f}", mem_mib) : std::string("-"));
           out.push_back({{"task", setup.task.name}, {"dof", p.n()}, {"frames", p.num_frames()},
                          {"control_points", p.num_control_points()}, {"device", device_name},
                          {"device_name", choice.device_name}, {"threads", th}, {"evaluate_ms", median(t_eval)},
-                         {"assemble_ms", median(t_asm)}, {"bcr_ms", median(t_bcr)}, {"trial_ms", median(t_trial)},
+                         {"assemble_ms", median(t_asm)}, {"bcr_ms", median(t_bcr)}, {"factorize_ms", median(t_fact)},
+                         {"bcr_solves", median(n_solves)}, {"trial_ms", median(t_trial)},
                          {"iteration_ms", median(t_iter)}, {"sparse_lu_ms", t_sparse}, {"device_memory_mib", mem_mib},
                          {"kkt_block", p.kkt_block()}, {"kkt_blocks", p.kkt_blocks()}, {"iterations", opt->iterations}});
         }

@@ -2,15 +2,19 @@
 // KKT-shaped SBT systems, with cudaEvents after a warm-up, and prints the factorization's FLOP count and rate.
 // Not a test: nothing here passes or fails (the residual is printed as a sanity check).
 //
-//   gpu_bcr_bench [--reps N] [--cpu] [--breakdown] [D:B ...]
+//   gpu_bcr_bench [--reps N] [--cpu] [--breakdown] [--lu own|cublas] [--solve inverse|lu] [--profile] [D:B ...]
 //     --reps N      timed repetitions per size (default 5; the mean is printed)
 //     --cpu         also time the CPU BlockCyclicReduction (all OpenMP threads) on the same matrix
 //     --breakdown   also time the top level's cuBLAS batched primitives alone (getrf, getrs with 2B columns,
 //                   one strided-batched gemm), to show where a level's time goes
+//     --lu          which LU factors the blocks (default cuBLAS)
+//     --solve       how the factors are applied: explicit inverses or getrs (default: the library's)
+//     --profile     also print the factorization's GPU time by phase (LU, getrs, Schur GEMMs, the rest),
+//                   from cudaEvents between its launches, of the last timed repetition
 //     D:B           sizes (default 101:96 251:96 64:188 251:188 1001:188 2501:188)
 //
-// FLOP count of the factorization (useful work; the zero right half of the last odd block's getrs and the
-// symmetrization are not counted). Level k has D_k blocks, n_o = floor(D_k/2) odd, n_e = ceil(D_k/2) even:
+// FLOP count of the factorization (useful work; the zero right half of the last odd block's getrs, the
+// symmetrization and the explicit inverses of BcrSolve::Inverse, which the solves then save, are not counted). Level k has D_k blocks, n_o = floor(D_k/2) odd, n_e = ceil(D_k/2) even:
 //   LU with partial pivoting of each odd block:     2/3 B^3 - 1/2 B^2 - 1/6 B       (LAPACK's getrf count)
 //   getrs of each odd block on [L_{d-1} | L_d^T]:   (2 B^2 - B) per column, 2B columns (B for the last odd
 //                                                   block when D_k is even)
@@ -197,6 +201,8 @@ int main(int argc, char** argv) {
   int reps = 5;
   bool cpu = false, split = false;
   trajopt::gpu::BcrLu lu = DeviceBcr().lu();
+  trajopt::gpu::BcrSolve solve_mode = DeviceBcr().solve_mode();
+  bool profile = false;
   std::vector<Size> sizes;
   for (int a = 1; a < argc; ++a) {
     const std::string arg = argv[a];
@@ -211,12 +217,21 @@ int main(int argc, char** argv) {
         return 2;
       }
       lu = v == "own" ? trajopt::gpu::BcrLu::Own : trajopt::gpu::BcrLu::Cublas;
+    } else if (arg == "--solve" && a + 1 < argc) {
+      const std::string v = argv[++a];
+      if (v != "inverse" && v != "lu") {
+        std::fprintf(stderr, "gpu_bcr_bench: --solve takes inverse or lu, got '%s'\n", v.c_str());
+        return 2;
+      }
+      solve_mode = v == "inverse" ? trajopt::gpu::BcrSolve::Inverse : trajopt::gpu::BcrSolve::Lu;
+    } else if (arg == "--profile") {
+      profile = true;
     } else if (arg == "--breakdown") {
       split = true;
     } else if (arg.find(':') != std::string::npos) {
       sizes.push_back({std::atol(arg.c_str()), std::atol(arg.c_str() + arg.find(':') + 1)});
     } else {
-      std::fprintf(stderr, "gpu_bcr_bench: unknown argument '%s' (usage: [--reps N] [--cpu] [--breakdown] [--lu own|cublas] [D:B ...])\n",
+      std::fprintf(stderr, "gpu_bcr_bench: unknown argument '%s' (usage: [--reps N] [--cpu] [--breakdown] [--lu own|cublas] [--solve inverse|lu] [--profile] [D:B ...])\n",
                    arg.c_str());
       return 2;
     }
@@ -226,8 +241,9 @@ int main(int argc, char** argv) {
   try {
     cudaDeviceProp prop{};
     TRAJOPT_CUDA_CHECK(cudaGetDeviceProperties(&prop, 0));
-    std::printf("device: %s, %d SMs; %d timed repetitions after one warm-up; 1 right-hand side; %s LU\n", prop.name,
-                prop.multiProcessorCount, reps, lu == trajopt::gpu::BcrLu::Own ? "own" : "cuBLAS");
+    std::printf("device: %s, %d SMs; %d timed repetitions after one warm-up; 1 right-hand side; %s LU; %s solves\n",
+                prop.name, prop.multiProcessorCount, reps, lu == trajopt::gpu::BcrLu::Own ? "own" : "cuBLAS",
+                solve_mode == trajopt::gpu::BcrSolve::Inverse ? "inverse" : "getrs");
     std::printf("%6s %5s %7s %12s %11s %9s %10s %10s %11s %9s\n", "D", "B", "levels", "factor GFLOP",
                 "factor ms", "GFLOP/s", "solve ms", "resid", "device MiB", cpu ? "cpu ms" : "");
     Rng rng{42};
@@ -240,6 +256,8 @@ int main(int argc, char** argv) {
       db.resize(b.size());
       DeviceBcr bcr;
       bcr.set_lu(lu);
+      bcr.set_solve(solve_mode);
+      bcr.set_profiling(profile);
       Timer t;
       double f_ms = 0.0, s_ms = 0.0;
       for (int r = 0; r <= reps; ++r) {  // r = 0: warm-up (allocations, cuBLAS's first calls)
@@ -269,6 +287,11 @@ int main(int argc, char** argv) {
       std::printf("%6ld %5ld %7d %12.2f %11.3f %9.0f %10.3f %10.1e %11.1f %9s\n", s.D, s.B, bcr.num_levels(),
                   flops * 1e-9, f_ms, flops / f_ms * 1e-6, s_ms, std::sqrt(rn / bn),
                   static_cast<double>(bcr.device_bytes()) / (1024.0 * 1024.0), cpu_col.c_str());
+      if (profile) {
+        const trajopt::gpu::BcrProfile p = bcr.profile();
+        std::printf("    factorize by phase: LU %.3f ms, getrs %.3f ms, Schur GEMMs %.3f ms, rest %.3f ms\n", p.lu_ms,
+                    p.getrs_ms, p.schur_ms, p.other_ms);
+      }
       if (split) breakdown(dA, s.D, s.B, reps);
     }
   } catch (const std::exception& e) {

@@ -8,6 +8,12 @@
 #      against one of them alone,
 #   5. (STEPS=ncu, not in the default) Nsight Compute's per-kernel summary of one CUDA bench
 #      iteration of the humanoid walk at 1000 frames: which kernels take the time, and what bounds them.
+#   6. (STEPS=suite, not in the default) the locomotion suite on the GPU: scripts/run_suite.py
+#      --device cuda --jobs 4 (the tasks on ../shared's robots are skipped where it is absent), time
+#      limit SUITE_TIMEOUT (default 400 s); SUITE_TASKS="configs/suite/spider_*.yaml ..." limits it to
+#      those. OUT_DIR/suite_gpu/summary.json (the runs finished within the limit, rewritten after each)
+#      is what `scripts/update_results.py --gpu-only --gpu-summary FILE` merges into docs/results.md;
+#      suite_gpu.txt is its log. The runs' own folders stay on the machine (few files come back).
 #
 #   scripts/gpu_benchmarks.sh BIN_DIR OUT_DIR [quick]
 # BIN_DIR holds trajopt, gpu_tests, gpu_roofline and gpu_bcr_bench (e.g. a device bundle's bin/).
@@ -95,6 +101,18 @@ if command -v ncu > /dev/null; then
 else
   echo "ncu is not on the PATH: skipped"
 fi
+fi
+
+if has suite; then
+say "locomotion suite on the GPU"
+suite_work=$(mktemp -d)
+# shellcheck disable=SC2086  # SUITE_TASKS: task files and folders, split at spaces
+PYTHONUNBUFFERED=1 timeout "${SUITE_TIMEOUT:-400}" python3 scripts/run_suite.py ${SUITE_TASKS:-} --trajopt "$BIN/trajopt" \
+  --device cuda --jobs 4 --out "$suite_work/suite_gpu" 2>&1 | tee "$OUT/suite_gpu.txt"
+echo "run_suite exit code ${PIPESTATUS[0]} (1: some task failed its checks; 124: stopped at SUITE_TIMEOUT)" | tee -a "$OUT/suite_gpu.txt"
+mkdir -p "$OUT/suite_gpu"
+cp "$suite_work/suite_gpu/summary.json" "$OUT/suite_gpu/summary.json" 2>/dev/null || echo "no summary.json: no run finished"
+rm -rf "$suite_work"
 fi
 
 say "done"

@@ -4,6 +4,7 @@ result against the validity thresholds and the task's `expect` section, and repo
 
     scripts/run_suite.py [TASK.yaml | DIR]... [--trajopt BIN] [--device cpu|cuda|auto] [--jobs N]
                          [--seeds K] [--out DIR] [--markdown FILE] [--json FILE] [--set KEY=VALUE]...
+                         [--gpu-summary FILE]...
 
 Without tasks: configs/*.yaml, configs/suite/*.yaml and configs/real/*.yaml that have an `expect` section (tasks on
 robots under ../shared are skipped, with a note, where ../shared is absent). For each task it
@@ -16,17 +17,43 @@ height), or which threshold or expectation failed.
 
 Exit code 0 when every task passes, 1 when any fails, 2 on bad usage. Outputs: one folder per run
 under --out (default out/suite), summary.json there, and --markdown / --json copies if asked.
+summary.json is rewritten after every run ("complete": false until the last), so that a suite cut
+short by a time limit leaves the runs it finished. It records when the suite started ("date"),
+the processor, cores and --jobs, and per run the backend and its device ("backend": "cpu" or
+"cuda", "device": "cpu" or the card's name, from result.json's solver section).
+
+--gpu-summary FILE (repeatable) adds a column "GPU s (iterations)" to the table: per task, the
+solver's seconds and iterations of its unperturbed run in FILE, a summary.json of
+`run_suite.py --device cuda` written on a GPU machine (a later FILE's run of a task replaces an
+earlier one's; "-" where no FILE has the task), and a line above the table that names the card
+and the date of its run. merge_gpu_column() does the same to a table already written
+(scripts/update_results.py --gpu-only).
 """
 import argparse
 import concurrent.futures
+import datetime
 import json
 import os
+import platform
 import re
 import subprocess
 import sys
 import time
 
 REPO = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
+GPU_COLUMN = "GPU s (iterations)"
+GPU_LINE = "GPU column: "
+
+
+def processor():
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown processor"
 
 
 def has_expect(path):
@@ -76,14 +103,15 @@ def run_one(a, task, seed, out_dir, threads):
     if run.returncode not in (0, 3) or not os.path.exists(result_path):
         row.update(passed=False, why=f"run failed (exit {run.returncode}): {(run.stderr or run.stdout).strip()[-300:]}")
         return row
+    with open(result_path) as f:
+        result = json.load(f)
+    solver = result["solver"]
+    row.update(backend=solver.get("backend"), device=solver.get("device"))  # device: "cpu" or the GPU's name
     rep = subprocess.run([a.trajopt, "-q", "report", result_path, "--json"], capture_output=True, text=True)
     if rep.returncode != 0:
         row.update(passed=False, why=f"report failed: {rep.stderr.strip()[-300:]}")
         return row
     report = json.loads(rep.stdout)
-    with open(result_path) as f:
-        result = json.load(f)
-    solver = result["solver"]
     frames = result["frames"]
     x0, x1 = frames[0]["x"], frames[-1]["x"]
     failed = [c["name"] for c in report["checks"] + report["expectations"] if not c["pass"]]
@@ -101,8 +129,6 @@ def run_one(a, task, seed, out_dir, threads):
         status=solver.get("status"),
         iterations=solver.get("iterations"),
         solve_s=round(solver.get("seconds", 0.0), 2),
-        backend=solver.get("backend"),
-        device=solver.get("device"),
         distance_m=round(((x1[0] - x0[0]) ** 2 + (x1[1] - x0[1]) ** 2) ** 0.5, 3),
         residual_force=report["root_force_residual"]["value"],
         residual_torque=report["root_torque_residual"]["value"],
@@ -116,7 +142,103 @@ def run_one(a, task, seed, out_dir, threads):
     return row
 
 
-def markdown(rows, seeds):
+def read_gpu_summaries(paths):
+    """The unperturbed runs of summary.json files written by `run_suite.py --device cuda`, as
+    {"runs": {task: run}, "line": the line naming the card(s) and the date(s)}. A later file's run of
+    a task replaces an earlier one's. ValueError when a file holds a run on another backend (a CPU
+    summary) or no CUDA run at all."""
+    runs, cards, dates, jobs, partial = {}, set(), set(), set(), False
+    for path in paths:
+        with open(path) as f:
+            summary = json.load(f)
+        stamp = summary.get("date") or datetime.datetime.fromtimestamp(os.path.getmtime(path)).isoformat()
+        dates.add(stamp[:10])
+        jobs.add(summary.get("jobs"))
+        partial = partial or summary.get("complete") is False
+        for r in summary.get("runs", []):
+            if r.get("seed", 0) != 0:
+                continue
+            if r.get("backend") not in (None, "cuda"):  # None: the run failed before its result
+                raise ValueError(f"{path}: {r['task']} ran on the {r['backend']} backend: not a GPU summary")
+            if r.get("device"):
+                cards.add(r["device"])
+            runs[r["task"]] = r
+    if not cards:
+        raise ValueError(f"no run on a GPU in {', '.join(paths)}")
+    at_a_time = ""
+    if len(jobs) == 1 and None not in jobs:
+        n = jobs.pop()
+        at_a_time = ", one run at a time" if n == 1 else f", {n} runs at a time"
+    line = (f"{GPU_LINE}{' / '.join(sorted(cards))}, run of {', '.join(sorted(dates))} (`scripts/run_suite.py "
+            f"--device cuda`{at_a_time}{', cut short by its time limit' if partial else ''}): solve seconds "
+            "(iterations), as in the CPU's columns; - where that run has no such task.")
+    return {"runs": runs, "line": line}
+
+
+def gpu_cell(run):
+    if run is None:
+        return "-"
+    if run.get("iterations") is None:
+        return f"failed (exit {run.get('exit_code')})"
+    return f"{run['solve_s']:.1f} ({run['iterations']})"
+
+
+def nth_pipe(line, n):
+    pos = -1
+    for _ in range(n + 1):
+        pos = line.index("|", pos + 1)
+    return pos
+
+
+def set_cell(line, idx, text, insert):
+    """The table row with its cell idx (from 0) replaced by text, or text inserted before it; the
+    rest of the row is kept as it was (a last cell may hold '|')."""
+    start = nth_pipe(line, idx)
+    if insert:
+        return line[:start + 1] + f" {text} |" + line[start + 1:]
+    return line[:start + 1] + f" {text} " + line[nth_pipe(line, idx + 1):]
+
+
+def drop_gpu_line(lines):
+    """lines without a GPU line left by an earlier merge (and the blank line after it)."""
+    out, skip_blank = [], False
+    for l in lines:
+        if l.startswith(GPU_LINE):
+            skip_blank = True
+            continue
+        if not (skip_blank and not l.strip()):
+            out.append(l)
+        skip_blank = False
+    return out
+
+
+def merge_gpu_column(text, gpu):
+    """text (markdown holding a suite table, the first whose header starts "| task | passed |") with
+    the GPU column inserted before "failed checks, why" or, where it is there already, replaced,
+    filled from gpu (read_gpu_summaries) by the task name in the first column, and gpu's line
+    above the table in place of any earlier one. None when text holds no suite table."""
+    lines = drop_gpu_line(text.split("\n"))
+    head = next((i for i, l in enumerate(lines) if l.startswith("| task | passed |")), None)
+    if head is None:
+        return None
+    cells = [c.strip() for c in lines[head].strip().strip("|").split("|")]
+    insert = GPU_COLUMN not in cells
+    if not insert:
+        idx = cells.index(GPU_COLUMN)
+    else:
+        idx = cells.index("failed checks, why") if "failed checks, why" in cells else len(cells)
+    lines[head] = set_cell(lines[head], idx, GPU_COLUMN, insert)
+    lines[head + 1] = "|" + "---|" * (len(cells) + insert)
+    row = head + 2
+    while row < len(lines) and lines[row].startswith("|"):
+        task = lines[row][1:].split("|", 1)[0].strip()
+        lines[row] = set_cell(lines[row], idx, gpu_cell(gpu["runs"].get(task)), insert)
+        row += 1
+    lines[head:head] = [gpu["line"], ""]
+    return "\n".join(lines)
+
+
+def markdown(rows, seeds, gpu=None):
     head = ("| task | passed | distance [m] | residual F / T [mg] | penetration [mm] | slip [m/s] | torque / limit "
             "| iterations | solve [s] | failed checks, why |")
     lines = [head, "|" + "---|" * 10]
@@ -134,7 +256,16 @@ def markdown(rows, seeds):
             f"| {r['task']} | {'yes' if r['passed'] else 'no'}{robust} | {r['distance_m']:.2f} | "
             f"{r['residual_force']:.3f} / {r['residual_torque']:.3f} | {1e3 * r['penetration_m']:.1f} | "
             f"{r['slip_m_s']:.2f} | {r['torque_ratio']:.2f} | {r['iterations']} | {r['solve_s']:.1f} | {r['why']} |")
-    return "\n".join(lines) + "\n"
+    table = "\n".join(lines) + "\n"
+    return merge_gpu_column(table, gpu) if gpu else table
+
+
+def write_summary(path, summary):
+    """Written to a temporary file first, so that a suite killed meanwhile leaves the previous summary whole."""
+    tmp = f"{path}.{os.getpid()}.tmp"
+    with open(tmp, "w") as f:
+        json.dump(summary, f, indent=1)
+    os.replace(tmp, path)
 
 
 def main():
@@ -148,9 +279,16 @@ def main():
     ap.add_argument("--markdown")
     ap.add_argument("--json")
     ap.add_argument("--set", action="append", default=[], help="task override for every run")
+    ap.add_argument("--gpu-summary", action="append", default=[], metavar="FILE",
+                    help="summary.json of a `run_suite.py --device cuda` run: adds its column to the table (repeatable)")
     a = ap.parse_args()
     if not os.access(a.trajopt, os.X_OK):
         print(f"run_suite: {a.trajopt} is not an executable (build first, or --trajopt)", file=sys.stderr)
+        return 2
+    try:
+        gpu = read_gpu_summaries(a.gpu_summary) if a.gpu_summary else None
+    except (OSError, ValueError, KeyError) as e:
+        print(f"run_suite: --gpu-summary: {e}", file=sys.stderr)
         return 2
     tasks, skipped = find_tasks(a.tasks)
     for s in skipped:
@@ -162,6 +300,11 @@ def main():
     threads = max(1, (os.cpu_count() or 1) // jobs)
     work = [(t, s) for t in tasks for s in range(0, a.seeds + 1)]
     rows = []
+    os.makedirs(a.out, exist_ok=True)
+    summary = {"trajopt": a.trajopt, "device": a.device, "seeds": a.seeds, "jobs": jobs,
+               "date": datetime.datetime.now().isoformat(timespec="seconds"), "processor": processor(),
+               "cores": os.cpu_count(), "complete": False, "runs": rows,
+               "skipped": [os.path.relpath(s, REPO) for s in skipped], "all_passed": None}
     with concurrent.futures.ThreadPoolExecutor(max_workers=jobs) as pool:
         futures = {}
         for t, s in work:
@@ -174,7 +317,8 @@ def main():
             print(f"{'pass' if r['passed'] else 'FAIL'} {r['task']} seed {r['seed']}: "
                   f"{r.get('distance_m', '-')} m, {r.get('iterations', '-')} iterations, {r['wall_s']} s"
                   + (f"; {r['why']}" if r["why"] else ""), flush=True)
-    rows.sort(key=lambda r: (r["task"], r["seed"]))
+            rows.sort(key=lambda r: (r["task"], r["seed"]))
+            write_summary(os.path.join(a.out, "summary.json"), summary)
     ok = True
     for t in sorted({r["task"] for r in rows}):
         mine = [r for r in rows if r["task"] == t]
@@ -182,13 +326,10 @@ def main():
         pert = [r for r in mine if r["seed"] > 0]
         task_ok = bool(base) and base[0]["passed"] and (not pert or sum(r["passed"] for r in pert) >= 0.8 * len(pert))
         ok = ok and task_ok
-    table = markdown(rows, a.seeds)
+    table = markdown(rows, a.seeds, gpu)
     print("\n" + table)
-    os.makedirs(a.out, exist_ok=True)
-    summary = {"trajopt": a.trajopt, "device": a.device, "seeds": a.seeds, "runs": rows,
-               "skipped": [os.path.relpath(s, REPO) for s in skipped], "all_passed": ok}
-    with open(os.path.join(a.out, "summary.json"), "w") as f:
-        json.dump(summary, f, indent=1)
+    summary.update(complete=True, all_passed=ok)
+    write_summary(os.path.join(a.out, "summary.json"), summary)
     if a.json:
         with open(a.json, "w") as f:
             json.dump(summary, f, indent=1)

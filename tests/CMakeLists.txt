@@ -68,6 +68,10 @@ if(TRAJOPT_PYTHON3)
     set_tests_properties(sweep_${name} PROPERTIES LABELS sweep TIMEOUT 600
                          ENVIRONMENT "TRAJOPT=$<TARGET_FILE:trajopt>")
   endforeach()
+  # The suite tables' GPU column (scripts/run_suite.py --gpu-summary, scripts/update_results.py
+  # --gpu-only), against a fake trajopt: no build, no GPU.
+  add_test(NAME scripts_results_tables COMMAND ${TRAJOPT_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_results_tables.py -v)
+  set_tests_properties(scripts_results_tables PROPERTIES LABELS scripts TIMEOUT 120)
   # A real single-node Slurm cluster (installs slurm-wlm and munge when missing); 77 = skipped, with a message.
   add_test(NAME sweep_slurm_cluster COMMAND ${TRAJOPT_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/sweep/slurm_cluster_test.py)
   set_tests_properties(sweep_slurm_cluster PROPERTIES LABELS sweep TIMEOUT 900 SKIP_RETURN_CODE 77

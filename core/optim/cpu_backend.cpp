@@ -48,7 +48,11 @@ StepInfo CpuBackend::compute_step(double gamma, double delta) {
   Eigen::VectorXd sol;
   try {
     bcr_.factorize(kkt_.K);
-    sol = solve_refined(bcr_, kkt_.K, kkt_.rhs).x;
+    timings_.factorize += since(t0);
+    RefinedSolve refined = solve_refined(bcr_, kkt_.K, kkt_.rhs);
+    sol = std::move(refined.x);
+    ++timings_.kkt_solves;
+    timings_.bcr_solves += 1 + refined.steps;
   } catch (const std::exception& ex) {
     timings_.solve += since(t0);
     info.failure = ex.what();

@@ -29,6 +29,9 @@ struct StepInfo {
 
 struct BackendTimings {             // cumulative seconds
   double evaluate = 0.0, assemble = 0.0, solve = 0.0, line_search = 0.0;
+  double factorize = 0.0;           // the BCR factorizations alone (part of solve)
+  long kkt_solves = 0;              // compute_step calls that reached the BCR solve
+  long bcr_solves = 0;              // BCR solves, iterative-refinement steps included
 };
 
 class SolverBackend {

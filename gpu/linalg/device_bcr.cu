@@ -2,13 +2,16 @@
 // independent block operations batched. Notation as there: level k holds M_k with D_k blocks; its odd blocks
 // d = 2j + 1 are eliminated, its even blocks e = 2i form M_{k+1}.
 //
-// Factorize, per level (8 launches):
+// Factorize, per level (8 launches, 9 with explicit inverses):
 //   prep      W_j = [L_{2j} | L_{2j+1}^T] (B x 2B; zero right half when L_{2j+1} does not exist),
-//             A'_i = A_{2i} (copied into M_{k+1})
+//             A'_i = A_{2i} (copied into M_{k+1}); with BcrSolve::Inverse the [L | L^T] go to a source
+//             buffer S_j instead and the level's inverse store gets I
 //   getrf     LU with partial pivoting of the odd diagonal blocks, in place in M_k (our batched_lu,
 //             or cuBLAS getrfBatched: DeviceBcr::set_lu)
 //   check     zero pivots / non-finite factors -> one status word (atomicMin: lowest level, then block)
-//   getrs     W_j <- A_{2j+1}^{-1} W_j  =  [F_{2j} | G_{2j+2}],  F_e = A_{e+1}^{-1} L_e, G_e = A_{e-1}^{-1} L_{e-1}^T
+//   getrs     W_j <- A_{2j+1}^{-1} W_j  =  [F_{2j} | G_{2j+2}],  F_e = A_{e+1}^{-1} L_e, G_e = A_{e-1}^{-1} L_{e-1}^T;
+//             with BcrSolve::Inverse: X_j <- A_{2j+1}^{-1} I (B columns instead of 2B), then W_j = X_j S_j, one
+//             strided-batched GEMM
 //   gemm x 3  A'_i -= L_{2i-1} G_{2i},  A'_i -= L_{2i}^T F_{2i},  L'_i = -L_{2i+1} F_{2i}
 //   symmetrize A'_i (rounding makes it slightly asymmetric; the CPU does the same)
 // then the last level's single block is factorized. The status word is read once at the end.
@@ -17,6 +20,8 @@
 //   forward  y_j = A_{2j+1}^{-1} r_{2j+1};  r'_i = r_{2i} - L_{2i-1} y_{i-1} - L_{2i}^T y_i
 //   last     x = A^{-1} r on the single block
 //   backward x_{2i} = x'_i;  x_{2j+1} = A_{2j+1}^{-1} (r_{2j+1} - L_{2j} x'_j - L_{2j+1}^T x'_{j+1})
+// where A^{-1} r is a strided-batched GEMM with the stored inverses (BcrSolve::Inverse) or getrs on the
+// LU factors (BcrSolve::Lu).
 #include <cublas_v2.h>
 #include <cuda_runtime.h>
 
@@ -50,7 +55,7 @@ __device__ __host__ inline u64 failure_key(int level, long block, bool non_finit
 // One thread block per task. Tasks 0..n_odd-1 build W_j; tasks n_odd.. copy the even diagonal blocks into
 // the next level. Blocks are B x B column-major; `dk` is D_k, `dn` is D_{k+1}.
 __global__ void prep_level_kernel(const double* __restrict__ Mk, double* __restrict__ Mn, double* __restrict__ W,
-                                  int dk, int B, int n_odd) {
+                                  double* __restrict__ I_out, int dk, int B, int n_odd) {
   const std::size_t BB = static_cast<std::size_t>(B) * B;
   const int task = blockIdx.x;
   const int tid = threadIdx.y * blockDim.x + threadIdx.x;
@@ -67,6 +72,10 @@ __global__ void prep_level_kernel(const double* __restrict__ Mk, double* __restr
   double* w = W + static_cast<std::size_t>(j) * 2 * BB;
   const double* lo = Mk + static_cast<std::size_t>(dk + d - 1) * BB;  // L_{d-1}
   for (std::size_t t = tid; t < BB; t += nthreads) w[t] = lo[t];
+  if (I_out != nullptr) {  // the identity, whose solution is A_d^{-1}
+    double* wi = I_out + static_cast<std::size_t>(j) * BB;
+    for (std::size_t t = tid; t < BB; t += nthreads) wi[t] = (t % (B + 1) == 0) ? 1.0 : 0.0;
+  }
   double* wt = w + BB;
   if (d + 1 >= dk) {  // no block below: that half of the right-hand side is zero
     for (std::size_t t = tid; t < BB; t += nthreads) wt[t] = 0.0;
@@ -112,6 +121,14 @@ __global__ void check_factors_kernel(const double* const* __restrict__ factors, 
   }
 }
 
+// a <- I (B x B), for the last level's inverse.
+__global__ void identity_kernel(double* __restrict__ a, int B) {
+  const std::size_t BB = static_cast<std::size_t>(B) * B;
+  for (std::size_t t = blockIdx.x * static_cast<std::size_t>(blockDim.x) + threadIdx.x; t < BB;
+       t += static_cast<std::size_t>(gridDim.x) * blockDim.x)
+    a[t] = (t % (B + 1) == 0) ? 1.0 : 0.0;
+}
+
 // a <- (a + a^T) / 2 for each of the blocks of Mn (one thread block per block; each pair (r > c) by one thread).
 __global__ void symmetrize_kernel(double* __restrict__ Mn, int B) {
   double* a = Mn + static_cast<std::size_t>(blockIdx.x) * B * B;
@@ -143,14 +160,20 @@ __global__ void split_rhs_kernel(const double* __restrict__ r, double* __restric
   }
 }
 
-// Backward merge: x_{2i} = x'_i (r ld ldr, xn ld ldn), for the n_even even blocks.
-__global__ void merge_even_kernel(double* __restrict__ r, const double* __restrict__ xn, int B, int m, long ldr,
-                                  long ldn) {
-  const long i = blockIdx.x;
+// Backward merge: x_{2i} = x'_i (r ld ldr, xn ld ldn) for the n_even even blocks (thread blocks 0 .. n_even-1),
+// then x_{2j+1} = y_j (y ld ldy) for the odd blocks of the thread blocks after them (none with getrs, which
+// solves the odd blocks in place).
+__global__ void merge_kernel(double* __restrict__ r, const double* __restrict__ xn, const double* __restrict__ y,
+                             int B, int m, int n_even, long ldr, long ldn, long ldy) {
+  const bool even = static_cast<int>(blockIdx.x) < n_even;
+  const long i = even ? blockIdx.x : blockIdx.x - n_even;
+  const double* src = even ? xn + i * B : y + i * B;
+  const long lds = even ? ldn : ldy;
+  const long dst_row = (even ? 2 * i : 2 * i + 1) * B;
   const long total = static_cast<long>(B) * m;
   for (long t = threadIdx.x; t < total; t += blockDim.x) {
     const long c = t / B, row = t % B;
-    r[c * ldr + 2 * i * B + row] = xn[c * ldn + i * B + row];
+    r[c * ldr + dst_row + row] = src[c * lds + row];
   }
 }
 
@@ -165,22 +188,28 @@ struct DeviceBcr::Impl {
   cublasHandle_t handle = nullptr;
   bool factorized = false;
   BcrLu lu = BcrLu::Cublas;
+  BcrSolve solve = kDefaultBcrSolve;
   long D = 0, B = 0;
+  bool shaped_inverse = false;      // the solve mode the workspace was shaped for
 
   // Shape (host): blocks per level, offsets into the device buffers.
   std::vector<long> dk;             // D_k
   std::vector<std::size_t> mat_off; // start of M_k in `mats` (doubles)
+  std::vector<std::size_t> inv_off; // start of level k's inverses in `inv` (BcrSolve::Inverse)
   std::vector<std::size_t> piv_off; // start of level k's pivots in `piv`
   std::vector<std::size_t> fac_off; // start of level k's factor pointers in `ptrs`
+  std::vector<std::size_t> inv_ptr_off;  // start of level k's inverse pointers in `ptrs` (BcrSolve::Inverse)
   std::size_t w_ptr_off = 0;        // start of the W_j pointers in `ptrs`
   long n_odd0 = 0;                  // odd blocks of level 0 (the largest batch), at least 1
 
   DeviceBuffer<double> mats;        // M_0 .. M_last, each (2 D_k - 1) B^2; odd diagonal blocks hold their LU
+  DeviceBuffer<double> inv;         // per level, the inverses of its factorized blocks (BcrSolve::Inverse)
   DeviceBuffer<double> W;           // n_odd0 x (B x 2B) right-hand sides / solutions of the reduction
+  DeviceBuffer<double> S;           // n_odd0 x (B x 2B): [L | L^T] for the GEMM with the inverses (BcrSolve::Inverse)
   DeviceBuffer<int> piv;            // pivots of every factorized block
   DeviceBuffer<int> info;           // getrf's info array (unused: check_factors_kernel decides)
   DeviceBuffer<u64> status;         // failure_key of the first bad pivot, or kNoFailure
-  DeviceBuffer<double*> ptrs;       // factor pointers per level, then W pointers
+  DeviceBuffer<double*> ptrs;       // factor pointers per level, then W pointers, then inverse pointers per level
 
   // Right-hand-side workspaces, sized for m_cap columns: r_k (D_k B x m, ld D_k B) and y (n_odd0 B x m).
   long m_cap = 0;
@@ -190,8 +219,41 @@ struct DeviceBcr::Impl {
   DeviceBuffer<double*> sptrs;      // y_j pointers, then per level the odd (or last: single) block pointers of r_k
   std::vector<std::size_t> rptr_off;
 
+  // Profiling: events recorded after each phase of factorize; the phase of each interval.
+  bool profiling = false;
+  std::vector<cudaEvent_t> events;
+  std::vector<int> event_phase;
+  int n_marks = 0;
+  BcrProfile last_profile;
+
   ~Impl() {
+    for (cudaEvent_t e : events) cudaEventDestroy(e);
     if (handle) cublasDestroy(handle);
+  }
+
+  enum Phase { kLu, kGetrs, kSchur, kOther };
+  // Records the end of a phase on `stream` (nothing unless profiling).
+  void mark(int phase, cudaStream_t stream) {
+    if (!profiling) return;
+    if (n_marks == static_cast<int>(events.size())) {
+      cudaEvent_t e{};
+      TRAJOPT_CUDA_CHECK(cudaEventCreate(&e));
+      events.push_back(e);
+      event_phase.push_back(kOther);
+    }
+    event_phase[n_marks] = phase;
+    TRAJOPT_CUDA_CHECK(cudaEventRecord(events[n_marks++], stream));
+  }
+  // After the stream is synchronized: sums the intervals into last_profile.
+  void collect_profile() {
+    if (!profiling) return;
+    last_profile = BcrProfile{};
+    for (int e = 1; e < n_marks; ++e) {
+      float ms = 0.0f;
+      TRAJOPT_CUDA_CHECK(cudaEventElapsedTime(&ms, events[e - 1], events[e]));
+      double* slot[] = {&last_profile.lu_ms, &last_profile.getrs_ms, &last_profile.schur_ms, &last_profile.other_ms};
+      *slot[event_phase[e]] += ms;
+    }
   }
 
   // LU of `batch` blocks of size Bi behind the device pointers `fac`, pivots into `piv`.
@@ -203,10 +265,20 @@ struct DeviceBcr::Impl {
     }
   }
 
+  // A^{-1} X for `batch` factorized blocks behind `fac` and right-hand sides behind `rhs` (m columns, ld ldb).
+  void getrs(double* const* fac, const int* p, double* const* rhs, int Bi, int m, int ldb, int batch) {
+    int host_info = 0;
+    TRAJOPT_CUBLAS_CHECK(
+        cublasDgetrsBatched(handle, CUBLAS_OP_N, Bi, m, fac, Bi, p, rhs, ldb, &host_info, batch));
+    if (host_info != 0) throw std::runtime_error("DeviceBcr: cublasDgetrsBatched rejected argument " +
+                                                 std::to_string(-host_info));
+  }
+
   [[nodiscard]] int last() const { return static_cast<int>(dk.size()) - 1; }
   [[nodiscard]] long n_factors(int k) const { return k == last() ? 1 : dk[k] / 2; }
   [[nodiscard]] std::size_t bb() const { return static_cast<std::size_t>(B) * B; }
   [[nodiscard]] double* mat(int k) { return mats.data() + mat_off[k]; }
+  [[nodiscard]] double* inverses(int k) { return inv.data() + inv_off[k]; }
   [[nodiscard]] double* rhs_of(int k) { return rhs.data() + rhs_off[k]; }
   [[nodiscard]] long ld_rhs(int k) const { return dk[k] * B; }
   [[nodiscard]] long ld_y() const { return n_odd0 * B; }
@@ -215,39 +287,49 @@ struct DeviceBcr::Impl {
     if (!handle) TRAJOPT_CUBLAS_CHECK(cublasCreate(&handle));
   }
 
-  // Allocates the levels for (D, B); nothing when the shape is unchanged.
+  // Allocates the levels for (D, B) and the solve mode; nothing when they are unchanged.
   void shape(long num_blocks, long block_size) {
-    if (num_blocks == D && block_size == B && !dk.empty()) return;
+    const bool inverse = solve == BcrSolve::Inverse;
+    if (num_blocks == D && block_size == B && inverse == shaped_inverse && !dk.empty()) return;
     D = num_blocks;
     B = block_size;
+    shaped_inverse = inverse;
     dk.assign(1, D);
     while (dk.back() > 1) dk.push_back((dk.back() + 1) / 2);
     const int L = last();
     n_odd0 = std::max<long>(1, D / 2);
     mat_off.resize(dk.size());
+    inv_off.resize(dk.size());
+    inv_ptr_off.resize(dk.size());
     piv_off.resize(dk.size());
     fac_off.resize(dk.size());
-    std::size_t m_total = 0, p_total = 0, f_total = 0;
+    std::size_t m_total = 0, i_total = 0, p_total = 0, f_total = 0;
     for (int k = 0; k <= L; ++k) {
       mat_off[k] = m_total;
+      inv_off[k] = i_total;
       piv_off[k] = p_total;
       fac_off[k] = f_total;
       m_total += static_cast<std::size_t>(2 * dk[k] - 1) * bb();
+      if (inverse) i_total += static_cast<std::size_t>(n_factors(k)) * bb();
       p_total += static_cast<std::size_t>(n_factors(k) * B);
       f_total += static_cast<std::size_t>(n_factors(k));
     }
     w_ptr_off = f_total;
+    for (int k = 0; k <= L; ++k) inv_ptr_off[k] = w_ptr_off + static_cast<std::size_t>(n_odd0) + (inverse ? fac_off[k] : 0);
     mats.resize(m_total);
+    inv.resize(i_total);
     W.resize(static_cast<std::size_t>(n_odd0) * 2 * bb());
+    S.resize(inverse ? static_cast<std::size_t>(n_odd0) * 2 * bb() : 0);
     piv.resize(p_total);
     info.resize(static_cast<std::size_t>(n_odd0));
     status.resize(1);
 
-    std::vector<double*> host(f_total + static_cast<std::size_t>(n_odd0));
+    std::vector<double*> host(w_ptr_off + static_cast<std::size_t>(n_odd0) + (inverse ? f_total : 0));
     for (int k = 0; k <= L; ++k) {
       for (long j = 0; j < n_factors(k); ++j) {
         const long block = k == L ? 0 : 2 * j + 1;
         host[fac_off[k] + j] = mat(k) + static_cast<std::size_t>(block) * bb();
+        if (inverse) host[inv_ptr_off[k] + j] = inverses(k) + static_cast<std::size_t>(j) * bb();
       }
     }
     for (long j = 0; j < n_odd0; ++j) host[w_ptr_off + j] = W.data() + static_cast<std::size_t>(j) * 2 * bb();
@@ -280,6 +362,17 @@ struct DeviceBcr::Impl {
     sptrs.upload(host.data(), host.size());
     m_cap = m;
   }
+
+  // dst (B x m, ld ldd) = A_inv (B x B) src (B x m, ld lds) for `batch` blocks with the given strides.
+  void apply_inverses(const double* A_inv, const double* src, long lds, long long src_stride, double* dst, long ldd,
+                      long long dst_stride, int m, int batch) {
+    const double one = 1.0, zero = 0.0;
+    const int Bi = static_cast<int>(B);
+    TRAJOPT_CUBLAS_CHECK(cublasDgemmStridedBatched(handle, CUBLAS_OP_N, CUBLAS_OP_N, Bi, m, Bi, &one, A_inv, Bi,
+                                                   static_cast<long long>(bb()), src, static_cast<int>(lds),
+                                                   src_stride, &zero, dst, static_cast<int>(ldd), dst_stride,
+                                                   batch));
+  }
 };
 
 DeviceBcr::DeviceBcr() : impl_(std::make_unique<Impl>()) {}
@@ -293,6 +386,19 @@ void DeviceBcr::set_lu(BcrLu lu) {
 }
 BcrLu DeviceBcr::lu() const { return impl_ ? impl_->lu : BcrLu::Cublas; }
 
+void DeviceBcr::set_solve(BcrSolve solve) {
+  if (!impl_) impl_ = std::make_unique<Impl>();
+  impl_->solve = solve;
+  impl_->factorized = false;  // the factors of the other mode lack (or ignore) the inverses
+}
+BcrSolve DeviceBcr::solve_mode() const { return impl_ ? impl_->solve : kDefaultBcrSolve; }
+
+void DeviceBcr::set_profiling(bool on) {
+  if (!impl_) impl_ = std::make_unique<Impl>();
+  impl_->profiling = on;
+}
+BcrProfile DeviceBcr::profile() const { return impl_ ? impl_->last_profile : BcrProfile{}; }
+
 bool DeviceBcr::factorized() const { return impl_ && impl_->factorized; }
 long DeviceBcr::num_blocks() const { return impl_ ? impl_->D : 0; }
 long DeviceBcr::block_size() const { return impl_ ? impl_->B : 0; }
@@ -301,8 +407,8 @@ int DeviceBcr::num_levels() const { return impl_ && !impl_->dk.empty() ? impl_->
 std::size_t DeviceBcr::device_bytes() const {
   if (!impl_) return 0;
   const Impl& s = *impl_;
-  return s.mats.bytes() + s.W.bytes() + s.piv.bytes() + s.info.bytes() + s.status.bytes() + s.ptrs.bytes() +
-         s.rhs.bytes() + s.y.bytes() + s.sptrs.bytes();
+  return s.mats.bytes() + s.inv.bytes() + s.W.bytes() + s.S.bytes() + s.piv.bytes() + s.info.bytes() + s.status.bytes() +
+         s.ptrs.bytes() + s.rhs.bytes() + s.y.bytes() + s.sptrs.bytes();
 }
 
 void DeviceBcr::factorize(const double* A, long D, long B, void* stream_ptr) {
@@ -324,7 +430,11 @@ void DeviceBcr::factorize(const double* A, long D, long B, void* stream_ptr) {
   const int Bi = static_cast<int>(B);
   const std::size_t BB = s.bb();
   const auto sBB = static_cast<long long>(BB);
+  const long long sW = 2 * sBB;  // stride between the W_j
+  const bool inverse = s.solve == BcrSolve::Inverse;
   const int L = s.last();
+  s.n_marks = 0;
+  s.mark(Impl::kOther, stream);
   TRAJOPT_CUDA_CHECK(cudaMemcpyAsync(s.mat(0), A, static_cast<std::size_t>(2 * D - 1) * BB * sizeof(double),
                                      cudaMemcpyDeviceToDevice, stream));
   TRAJOPT_CUDA_CHECK(cudaMemsetAsync(s.status.data(), 0xFF, sizeof(u64), stream));
@@ -341,45 +451,65 @@ void DeviceBcr::factorize(const double* A, long D, long B, void* stream_ptr) {
     double* const* fac = s.ptrs.data() + s.fac_off[k];
     int* piv = s.piv.data() + s.piv_off[k];
 
-    prep_level_kernel<<<n_odd + n_even, dim3(kTile, 8), 0, stream>>>(Mk, Mn, s.W.data(), dk, Bi, n_odd);
+    prep_level_kernel<<<n_odd + n_even, dim3(kTile, 8), 0, stream>>>(Mk, Mn, inverse ? s.S.data() : s.W.data(),
+                                                                      inverse ? s.inverses(k) : nullptr, dk, Bi, n_odd);
     TRAJOPT_CUDA_CHECK_LAUNCH();
+    s.mark(Impl::kOther, stream);
     s.getrf(fac, Bi, piv, n_odd, stream);
+    s.mark(Impl::kLu, stream);
     check_factors_kernel<<<n_odd, kThreads, 0, stream>>>(fac, Bi, k, 1, 2, s.status.data());
     TRAJOPT_CUDA_CHECK_LAUNCH();
-    int host_info = 0;
-    TRAJOPT_CUBLAS_CHECK(cublasDgetrsBatched(s.handle, CUBLAS_OP_N, Bi, 2 * Bi, fac, Bi, piv, W_ptrs, Bi,
-                                             &host_info, n_odd));
-    if (host_info != 0) throw std::runtime_error("DeviceBcr: cublasDgetrsBatched rejected argument " +
-                                                 std::to_string(-host_info));
+    s.mark(Impl::kOther, stream);
+    if (inverse) {  // X_j = A_{2j+1}^{-1} (kept for the solves), then W_j = X_j S_j
+      s.getrs(fac, piv, s.ptrs.data() + s.inv_ptr_off[k], Bi, Bi, Bi, n_odd);
+      s.mark(Impl::kGetrs, stream);
+      s.apply_inverses(s.inverses(k), s.S.data(), Bi, sW, s.W.data(), Bi, sW, 2 * Bi, n_odd);
+    } else {
+      s.getrs(fac, piv, W_ptrs, Bi, 2 * Bi, Bi, n_odd);
+    }
+    s.mark(Impl::kGetrs, stream);
     const double* Wd = s.W.data();
-    // A'_i -= L_{2i-1} G_{2i},  i = 1 .. n_even-1   (G_{2i} = right half of W_{i-1})
+    // A'_i -= L_{2i-1} G_{2i},  i = 1 .. n_even-1   (G_{2i} = second part of W_{i-1})
     if (n_even > 1) {
       TRAJOPT_CUBLAS_CHECK(cublasDgemmStridedBatched(
           s.handle, CUBLAS_OP_N, CUBLAS_OP_N, Bi, Bi, Bi, &minus_one, Mk + (dk + 1) * BB, Bi, 2 * sBB, Wd + BB, Bi,
-          2 * sBB, &one, Mn + BB, Bi, sBB, n_even - 1));
+          sW, &one, Mn + BB, Bi, sBB, n_even - 1));
     }
-    // A'_i -= L_{2i}^T F_{2i},  i = 0 .. n_odd-1   (F_{2i} = left half of W_i)
+    // A'_i -= L_{2i}^T F_{2i},  i = 0 .. n_odd-1   (F_{2i} = first part of W_i)
     TRAJOPT_CUBLAS_CHECK(cublasDgemmStridedBatched(s.handle, CUBLAS_OP_T, CUBLAS_OP_N, Bi, Bi, Bi, &minus_one,
-                                                   Mk + dk * BB, Bi, 2 * sBB, Wd, Bi, 2 * sBB, &one, Mn, Bi, sBB,
+                                                   Mk + dk * BB, Bi, 2 * sBB, Wd, Bi, sW, &one, Mn, Bi, sBB,
                                                    n_odd));
     // L'_i = -L_{2i+1} F_{2i},  i = 0 .. D_{k+1}-2
     if (dn > 1) {
       TRAJOPT_CUBLAS_CHECK(cublasDgemmStridedBatched(
           s.handle, CUBLAS_OP_N, CUBLAS_OP_N, Bi, Bi, Bi, &minus_one, Mk + (dk + 1) * BB, Bi, 2 * sBB, Wd, Bi,
-          2 * sBB, &zero, Mn + dn * BB, Bi, sBB, dn - 1));
+          sW, &zero, Mn + dn * BB, Bi, sBB, dn - 1));
     }
+    s.mark(Impl::kSchur, stream);
     symmetrize_kernel<<<n_even, kThreads, 0, stream>>>(Mn, Bi);
     TRAJOPT_CUDA_CHECK_LAUNCH();
+    s.mark(Impl::kOther, stream);
   }
-  // The single block of the last level.
+  // The single block of the last level (and its inverse).
   double* const* fac_last = s.ptrs.data() + s.fac_off[L];
   s.getrf(fac_last, Bi, s.piv.data() + s.piv_off[L], 1, stream);
+  s.mark(Impl::kLu, stream);
   check_factors_kernel<<<1, kThreads, 0, stream>>>(fac_last, Bi, L, 0, 1, s.status.data());
   TRAJOPT_CUDA_CHECK_LAUNCH();
+  if (inverse) {
+    const int grid = static_cast<int>(std::min<std::size_t>((BB + kThreads - 1) / kThreads, 1024));
+    identity_kernel<<<grid, kThreads, 0, stream>>>(s.inverses(L), Bi);
+    TRAJOPT_CUDA_CHECK_LAUNCH();
+    s.mark(Impl::kOther, stream);
+    s.getrs(fac_last, s.piv.data() + s.piv_off[L], s.ptrs.data() + s.inv_ptr_off[L], Bi, Bi, Bi, 1);
+    s.mark(Impl::kGetrs, stream);
+  }
+  s.mark(Impl::kOther, stream);
 
   u64 status = 0;
   TRAJOPT_CUDA_CHECK(cudaMemcpyAsync(&status, s.status.data(), sizeof(u64), cudaMemcpyDeviceToHost, stream));
   TRAJOPT_CUDA_CHECK(cudaStreamSynchronize(stream));
+  s.collect_profile();
   if (status != kNoFailure) {
     const int level = static_cast<int>(status >> 48);
     const long block = static_cast<long>((status >> 1) & ((1ull << 47) - 1));
@@ -405,6 +535,7 @@ void DeviceBcr::solve_in_place(double* b, long m, void* stream_ptr) {
   const auto sBB = static_cast<long long>(BB);
   const auto sB = static_cast<long long>(s.B);
   const int L = s.last();
+  const bool inverse = s.solve == BcrSolve::Inverse;
   const double one = 1.0, minus_one = -1.0;
   const std::size_t n = static_cast<std::size_t>(s.D * s.B);
   // Our own copy of b: every pointer array then stays fixed between calls (ld D B either way).
@@ -412,11 +543,6 @@ void DeviceBcr::solve_in_place(double* b, long m, void* stream_ptr) {
   const int ldy = static_cast<int>(s.ld_y());
   double* y = s.y.data();
   double* const* y_ptrs = s.sptrs.data();
-  int host_info = 0;
-  const auto check_info = [&] {
-    if (host_info != 0) throw std::runtime_error("DeviceBcr: cublasDgetrsBatched rejected argument " +
-                                                 std::to_string(-host_info));
-  };
 
   for (int k = 0; k < L; ++k) {
     const int dk = static_cast<int>(s.dk[k]);
@@ -425,11 +551,15 @@ void DeviceBcr::solve_in_place(double* b, long m, void* stream_ptr) {
     double* r = s.rhs_of(k);
     double* rn = s.rhs_of(k + 1);
     const int ldr = static_cast<int>(s.ld_rhs(k)), ldn = static_cast<int>(s.ld_rhs(k + 1));
-    split_rhs_kernel<<<n_odd + n_even, kThreads, 0, stream>>>(r, y, rn, Bi, mi, n_odd, ldr, ldy, ldn);
-    TRAJOPT_CUDA_CHECK_LAUNCH();
-    TRAJOPT_CUBLAS_CHECK(cublasDgetrsBatched(s.handle, CUBLAS_OP_N, Bi, mi, s.ptrs.data() + s.fac_off[k], Bi,
-                                             s.piv.data() + s.piv_off[k], y_ptrs, ldy, &host_info, n_odd));
-    check_info();
+    if (inverse) {  // rn_i = r_{2i};  y_j = A_{2j+1}^{-1} r_{2j+1}
+      split_rhs_kernel<<<n_even, kThreads, 0, stream>>>(r, y, rn, Bi, mi, 0, ldr, ldy, ldn);
+      TRAJOPT_CUDA_CHECK_LAUNCH();
+      s.apply_inverses(s.inverses(k), r + s.B, ldr, 2 * sB, y, ldy, sB, mi, n_odd);
+    } else {
+      split_rhs_kernel<<<n_odd + n_even, kThreads, 0, stream>>>(r, y, rn, Bi, mi, n_odd, ldr, ldy, ldn);
+      TRAJOPT_CUDA_CHECK_LAUNCH();
+      s.getrs(s.ptrs.data() + s.fac_off[k], s.piv.data() + s.piv_off[k], y_ptrs, Bi, mi, ldy, n_odd);
+    }
     // r'_i -= L_{2i-1} y_{i-1},  i = 1 .. n_even-1
     if (n_even > 1) {
       TRAJOPT_CUBLAS_CHECK(cublasDgemmStridedBatched(s.handle, CUBLAS_OP_N, CUBLAS_OP_N, Bi, mi, Bi, &minus_one,
@@ -440,10 +570,13 @@ void DeviceBcr::solve_in_place(double* b, long m, void* stream_ptr) {
     TRAJOPT_CUBLAS_CHECK(cublasDgemmStridedBatched(s.handle, CUBLAS_OP_T, CUBLAS_OP_N, Bi, mi, Bi, &minus_one,
                                                    Mk + dk * BB, Bi, 2 * sBB, y, ldy, sB, &one, rn, ldn, sB, n_odd));
   }
-  TRAJOPT_CUBLAS_CHECK(cublasDgetrsBatched(s.handle, CUBLAS_OP_N, Bi, mi, s.ptrs.data() + s.fac_off[L], Bi,
-                                           s.piv.data() + s.piv_off[L], s.sptrs.data() + s.rptr_off[L], Bi,
-                                           &host_info, 1));
-  check_info();
+  if (inverse) {  // x = A^{-1} r on the single block: into y, then back (ld B there)
+    s.apply_inverses(s.inverses(L), s.rhs_of(L), Bi, sBB, y, ldy, sB, mi, 1);
+    TRAJOPT_CUDA_CHECK(cudaMemcpy2DAsync(s.rhs_of(L), s.B * sizeof(double), y, ldy * sizeof(double),
+                                         s.B * sizeof(double), m, cudaMemcpyDeviceToDevice, stream));
+  } else {
+    s.getrs(s.ptrs.data() + s.fac_off[L], s.piv.data() + s.piv_off[L], s.sptrs.data() + s.rptr_off[L], Bi, mi, Bi, 1);
+  }
   for (int k = L; k-- > 0;) {
     const int dk = static_cast<int>(s.dk[k]);
     const int n_odd = dk / 2, n_even = (dk + 1) / 2;
@@ -461,11 +594,13 @@ void DeviceBcr::solve_in_place(double* b, long m, void* stream_ptr) {
                                                      Mk + (dk + 1) * BB, Bi, 2 * sBB, xn + s.B, ldn, sB, &one,
                                                      r + s.B, ldr, 2 * sB, n_even - 1));
     }
-    TRAJOPT_CUBLAS_CHECK(cublasDgetrsBatched(s.handle, CUBLAS_OP_N, Bi, mi, s.ptrs.data() + s.fac_off[k], Bi,
-                                             s.piv.data() + s.piv_off[k], s.sptrs.data() + s.rptr_off[k], ldr,
-                                             &host_info, n_odd));
-    check_info();
-    merge_even_kernel<<<n_even, kThreads, 0, stream>>>(r, xn, Bi, mi, ldr, ldn);
+    if (inverse) {
+      s.apply_inverses(s.inverses(k), r + s.B, ldr, 2 * sB, y, ldy, sB, mi, n_odd);
+    } else {
+      s.getrs(s.ptrs.data() + s.fac_off[k], s.piv.data() + s.piv_off[k], s.sptrs.data() + s.rptr_off[k], Bi, mi, ldr,
+              n_odd);
+    }
+    merge_kernel<<<n_even + (inverse ? n_odd : 0), kThreads, 0, stream>>>(r, xn, y, Bi, mi, n_even, ldr, ldn, ldy);
     TRAJOPT_CUDA_CHECK_LAUNCH();
   }
   TRAJOPT_CUDA_CHECK(cudaMemcpyAsync(b, s.rhs_of(0), n * m * sizeof(double), cudaMemcpyDeviceToDevice, stream));

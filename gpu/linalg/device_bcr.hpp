@@ -12,8 +12,26 @@
 namespace trajopt::gpu {
 
 // Which LU factors the diagonal blocks: our batched kernel (gpu/linalg/batched_lu.hpp) or
-// cuBLAS's getrfBatched. Both write the same factor format; the solves use cuBLAS getrs either way.
+// cuBLAS's getrfBatched. Both write the same factor format.
 enum class BcrLu { Own, Cublas };
+
+// How the factorized blocks are applied. Inverse: factorize forms each factorized block's explicit
+// inverse (getrs on I, B columns) and multiplies the off-diagonal blocks by it (one strided-batched
+// GEMM) instead of running getrs on them (2B columns), and every solve level is strided-batched
+// GEMMs only; Lu: getrs on the LU factors throughout, as the CPU BCR does (two batched getrs a solve
+// level, latency-bound). The solutions agree to rounding; the solver refines either.
+enum class BcrSolve { Inverse, Lu };
+// What a new DeviceBcr (and so the CUDA backend) uses.
+inline constexpr BcrSolve kDefaultBcrSolve = BcrSolve::Lu;
+
+// GPU time of factorize's phases, summed over the levels of the last factorize (cudaEvents between
+// the launches; only with set_profiling(true), which costs an event record a phase).
+struct BcrProfile {
+  double lu_ms = 0.0;      // getrf of the odd blocks (and the last level's block)
+  double getrs_ms = 0.0;   // A_d^{-1} [L | L^T]: getrs, or with Inverse the getrs on I and the GEMM
+  double schur_ms = 0.0;   // the three Schur-update GEMMs
+  double other_ms = 0.0;   // prep, factor checks, symmetrization, inverse copies, the input copy
+};
 
 class DeviceBcr {
  public:
@@ -37,9 +55,13 @@ class DeviceBcr {
   // `stream`. Throws std::logic_error before a successful factorize, std::invalid_argument for m < 0 or null b.
   void solve_in_place(double* b, long m = 1, void* stream = nullptr);
 
-  // Takes effect at the next factorize.
+  // Take effect at the next factorize.
   void set_lu(BcrLu lu);
   [[nodiscard]] BcrLu lu() const;
+  void set_solve(BcrSolve solve);
+  [[nodiscard]] BcrSolve solve_mode() const;
+  void set_profiling(bool on);
+  [[nodiscard]] BcrProfile profile() const;  // of the last factorize with profiling on
 
   [[nodiscard]] bool factorized() const;
   [[nodiscard]] long num_blocks() const;  // D of the last factorize

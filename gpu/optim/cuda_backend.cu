@@ -11,7 +11,9 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <stdexcept>
+#include <string>
 
 #include "core/linalg/block_cyclic_reduction.hpp"
 #include "gpu/dynamics/device_dynamics.hpp"
@@ -48,6 +50,18 @@ void axpy(const double* C, const double* dC, double alpha, double* out, long siz
 __global__ void difference_kernel(const double* __restrict__ b, const double* __restrict__ y, double* __restrict__ out, long size) {
   for (long k = blockIdx.x * static_cast<long>(blockDim.x) + threadIdx.x; k < size; k += static_cast<long>(gridDim.x) * blockDim.x)
     out[k] = b[k] - y[k];
+}
+
+// TRAJOPT_GPU_BCR_SOLVE=lu|inverse picks how the device BCR applies its factors (gpu/linalg/device_bcr.hpp;
+// default kDefaultBcrSolve): a measurement knob for A/B runs of the same binary, not a task setting, since both give
+// the same refined solutions.
+BcrSolve bcr_solve_from_environment() {
+  const char* v = std::getenv("TRAJOPT_GPU_BCR_SOLVE");
+  if (v == nullptr || *v == '\0') return kDefaultBcrSolve;
+  const std::string s(v);
+  if (s == "lu") return BcrSolve::Lu;
+  if (s == "inverse") return BcrSolve::Inverse;
+  throw std::invalid_argument("TRAJOPT_GPU_BCR_SOLVE must be lu or inverse, got '" + s + "'");
 }
 
 void difference(const double* b, const double* y, double* out, long size, cudaStream_t stream) {
@@ -103,6 +117,7 @@ struct CudaBackend::Impl {
     TRAJOPT_CUBLAS_CHECK(cublasCreate(&blas));
     TRAJOPT_CUBLAS_CHECK(cublasSetStream(blas, stream));
     for (auto& e : ev) TRAJOPT_CUDA_CHECK(cudaEventCreate(&e));
+    bcr.set_solve(bcr_solve_from_environment());
     C.resize(static_cast<std::size_t>(size));
     Ctrial.resize(static_cast<std::size_t>(size));
   }
@@ -139,7 +154,8 @@ struct CudaBackend::Impl {
   // The solution of the assembled system, in kkt.rhs(), refined as the CPU's solve_refined does
   // (core/linalg/iterative_refinement.cpp: up to 3 steps while the relative residual exceeds
   // 1e-13 and keeps falling): BCR's fixed block order loses digits on quasi-definite systems.
-  void refine() {
+  // Returns the refinement steps taken (BCR solves after the first).
+  int refine() {
     const long N = static_cast<long>(rhs0.size());
     product.resize(static_cast<std::size_t>(N));
     residual.resize(static_cast<std::size_t>(N));
@@ -148,7 +164,9 @@ struct CudaBackend::Impl {
     double* x = kkt.rhs();
     const double bn = std::max(norm(rhs0.data(), N), 1e-300);
     double res = relative_residual(x, residual.data(), bn);
-    for (int steps = 0; steps < 3 && res > 1e-13; ++steps) {
+    int steps = 0;
+    for (; steps < 3 && res > 1e-13;) {
+      ++steps;
       TRAJOPT_CUDA_CHECK(cudaMemcpyAsync(correction.data(), residual.data(), static_cast<std::size_t>(N) * sizeof(double),
                                          cudaMemcpyDeviceToDevice, stream));
       bcr.solve_in_place(correction.data(), 1, stream);
@@ -160,6 +178,7 @@ struct CudaBackend::Impl {
       std::swap(residual, correction);
       res = res_new;
     }
+    return steps;
   }
 };
 
@@ -208,9 +227,13 @@ StepInfo CudaBackend::compute_step(double gamma, double delta) {
   d.assembled_gamma = gamma;
   TRAJOPT_CUDA_CHECK(cudaEventRecord(d.ev[1], d.stream));
   try {
-    d.bcr.factorize(d.kkt.K(), d.kkt.blocks(), d.kkt.block_size(), d.stream);
+    TRAJOPT_CUDA_CHECK(cudaEventSynchronize(d.ev[1]));  // so that the factorization's time is its own
+    const auto tf = Clock::now();
+    d.bcr.factorize(d.kkt.K(), d.kkt.blocks(), d.kkt.block_size(), d.stream);  // synchronizes: the pivot check
+    d.timings.factorize += since(tf);
     d.bcr.solve_in_place(d.kkt.rhs(), 1, d.stream);
-    d.refine();
+    d.timings.bcr_solves += 1 + d.refine();
+    ++d.timings.kkt_solves;
   } catch (const SingularBlockError& ex) {
     info.failure = ex.what();
   }

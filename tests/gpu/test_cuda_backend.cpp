@@ -65,16 +65,25 @@ double relative(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
 
 class CudaBackendTest : public ::testing::TestWithParam<std::string> {};
 
+// Alongside, as a yardstick printed with each difference: the CPU against itself started from the
+// initial control points rounded by one unit in the last place (alternating up and down), i.e. how far
+// rounding at the start alone moves these iterates on one backend.
 TEST_P(CudaBackendTest, FirstFiveIteratesMatchTheCpu) {
   SKIP_WITHOUT_GPU();
   Case c = make_case(GetParam());
-  std::vector<Eigen::MatrixXd> iterates[2];
-  for (int b = 0; b < 2; ++b) {
+  std::vector<Eigen::MatrixXd> iterates[3];  // CPU, GPU, CPU from the rounded start
+  for (int b = 0; b < 3; ++b) {
     std::unique_ptr<SolverBackend> backend;
-    if (b == 0)
-      backend = std::make_unique<CpuBackend>(*c.problem);
-    else
+    if (b == 1)
       backend = std::make_unique<gpu::CudaBackend>(*c.problem);
+    else
+      backend = std::make_unique<CpuBackend>(*c.problem);
+    if (b == 2) {
+      Eigen::MatrixXd C0 = c.problem->C0;
+      for (Eigen::Index k = 0; k < C0.size(); ++k)
+        C0.data()[k] = std::nextafter(C0.data()[k], (k % 2 ? 1.0 : -1.0) * HUGE_VAL);
+      backend->set_iterate(C0);
+    }
     // The first five accepted steps: the tasks' small initial damping makes the first KKT solves
     // of the hexapod and the humanoid fail (rejected, retried with more damping) on both backends.
     SqpCallbacks cb;
@@ -91,7 +100,9 @@ TEST_P(CudaBackendTest, FirstFiveIteratesMatchTheCpu) {
   ASSERT_FALSE(iterates[0].empty());
   for (size_t k = 0; k < iterates[0].size(); ++k) {
     const double e = relative(iterates[1][k], iterates[0][k]);
-    std::printf("%s iterate %zu: GPU vs CPU relative difference %.2e\n", GetParam().c_str(), k + 1, e);
+    const double self = k < iterates[2].size() ? relative(iterates[2][k], iterates[0][k]) : std::nan("");
+    std::printf("%s iterate %zu: GPU vs CPU relative difference %.2e (CPU from a start rounded by 1 ulp: %.2e)\n",
+                GetParam().c_str(), k + 1, e, self);
     EXPECT_LE(e, 1e-9) << GetParam() << " iterate " << k + 1;
   }
 }

@@ -23,11 +23,23 @@ namespace {
 using Eigen::Index;
 using Eigen::MatrixXd;
 using gpu::BcrLu;
+using gpu::BcrSolve;
 using gpu::DeviceBcr;
 
-// Both factorizations of the diagonal blocks: ours (gpu/linalg/batched_lu.hpp) and cuBLAS's.
-constexpr BcrLu kLus[] = {BcrLu::Own, BcrLu::Cublas};
-const char* lu_name(BcrLu lu) { return lu == BcrLu::Own ? "own LU" : "cuBLAS LU"; }
+// The factorizations of the diagonal blocks (ours, gpu/linalg/batched_lu.hpp, and cuBLAS's) and the two ways
+// a solve applies them (explicit inverses and getrs on the LU factors).
+struct BcrConfig {
+  BcrLu lu;
+  BcrSolve solve;
+  const char* name;
+};
+constexpr BcrConfig kConfigs[] = {{BcrLu::Cublas, BcrSolve::Inverse, "cuBLAS LU, inverse solves"},
+                                  {BcrLu::Own, BcrSolve::Inverse, "own LU, inverse solves"},
+                                  {BcrLu::Cublas, BcrSolve::Lu, "cuBLAS LU, getrs solves"}};
+void configure(DeviceBcr& bcr, const BcrConfig& c) {
+  bcr.set_lu(c.lu);
+  bcr.set_solve(c.solve);
+}
 using gpu::DeviceBuffer;
 using testing::SbtRng;
 
@@ -60,12 +72,12 @@ double rel_residual(const SbtMatrix& A, const MatrixXd& x, const MatrixXd& b) {
 }
 
 // The device and CPU solutions of A x = b for m = 1 and m = 3 right-hand sides (one factorization each side).
-void expect_matches_cpu(const SbtMatrix& A, SbtRng& rng, BcrLu lu) {
-  SCOPED_TRACE(lu_name(lu));
+void expect_matches_cpu(const SbtMatrix& A, SbtRng& rng, const BcrConfig& config) {
+  SCOPED_TRACE(config.name);
   BlockCyclicReduction cpu;
   cpu.factorize(A);
   DeviceBcr dev;
-  dev.set_lu(lu);
+  configure(dev, config);
   DeviceBuffer<double> dA = upload(A);
   dev.factorize(dA.data(), A.num_blocks(), A.block_size());
   EXPECT_EQ(dev.num_levels(), cpu.num_levels());
@@ -115,19 +127,19 @@ TEST_P(DeviceBcrSizes, MatchesCpuOnSpdIndefiniteAndKkt) {
     {
       SCOPED_TRACE(shape + ", SPD");
       const SbtMatrix A = testing::random_dominant_sbt(D, B, true, rng);
-      for (const BcrLu lu : kLus) expect_matches_cpu(A, rng, lu);
+      for (const BcrConfig& c : kConfigs) expect_matches_cpu(A, rng, c);
     }
     {
       SCOPED_TRACE(shape + ", indefinite");
       const SbtMatrix A = testing::random_dominant_sbt(D, B, false, rng);
-      for (const BcrLu lu : kLus) expect_matches_cpu(A, rng, lu);
+      for (const BcrConfig& c : kConfigs) expect_matches_cpu(A, rng, c);
     }
     // The quasi-definite KKT family needs both parts; the largest case is covered by the two above.
     if (B >= 2 && !(B >= 200 && D >= 300)) {
       SCOPED_TRACE(shape + ", KKT");
       const Index na = std::max<Index>(1, B / 3);
       const SbtMatrix A = testing::random_kkt_sbt(D, B - na, na, 1e-4, rng);
-      for (const BcrLu lu : kLus) expect_matches_cpu(A, rng, lu);
+      for (const BcrConfig& c : kConfigs) expect_matches_cpu(A, rng, c);
     }
   }
 }
@@ -155,6 +167,36 @@ TEST(DeviceBcr, ReusesWorkspaceAndRefactorizesNewValuesAndShapes) {
   EXPECT_LT(rel_residual(A3, device_solve(bcr, A3, b3), b3), 1e-10);
   EXPECT_EQ(bcr.num_blocks(), 12);
   EXPECT_EQ(bcr.block_size(), 9);
+}
+
+// One object switched between the solve modes (each switch reshapes its workspace at the next factorize) and
+// with the phase profile on: the phases are filled only while asked for.
+TEST(DeviceBcr, SwitchesSolveModesAndProfilesOnRequest) {
+  SKIP_WITHOUT_GPU();
+  SbtRng rng(17);
+  const SbtMatrix A = testing::random_kkt_sbt(29, 12, 4, 1e-4, rng);
+  const MatrixXd b = rng.matrix(A.size(), 2);
+  DeviceBcr bcr;
+  EXPECT_EQ(bcr.solve_mode(), gpu::kDefaultBcrSolve);
+  bcr.set_solve(BcrSolve::Lu);
+  const MatrixXd x_lu = device_solve(bcr, A, b);
+  EXPECT_EQ(bcr.profile().lu_ms, 0.0);  // profiling off
+  const std::size_t bytes_lu = bcr.device_bytes();
+  bcr.set_solve(BcrSolve::Inverse);
+  EXPECT_FALSE(bcr.factorized());  // the next solve needs a factorize in the new mode
+  bcr.set_profiling(true);
+  const MatrixXd x_inv = device_solve(bcr, A, b);
+  EXPECT_GT(bcr.device_bytes(), bytes_lu);  // the inverses and the wider W
+  const gpu::BcrProfile p = bcr.profile();
+  EXPECT_GT(p.lu_ms, 0.0);
+  EXPECT_GT(p.getrs_ms, 0.0);
+  EXPECT_GT(p.schur_ms, 0.0);
+  EXPECT_GE(p.other_ms, 0.0);
+  EXPECT_LT(rel_residual(A, x_inv, b), 1e-10);
+  EXPECT_LT(rel_residual(A, x_lu, b), 1e-10);
+  EXPECT_LT((x_inv - x_lu).norm() / x_lu.norm(), 1e-9);
+  bcr.set_solve(BcrSolve::Lu);  // back, in the storage already held
+  EXPECT_LT(rel_residual(A, device_solve(bcr, A, b), b), 1e-10);
 }
 
 TEST(DeviceBcr, KeepsItsOwnCopyOfTheMatrix) {
@@ -241,10 +283,10 @@ TEST(DeviceBcr, ReportsASingularInputBlockLikeTheCpu) {
   SbtMatrix A = testing::random_dominant_sbt(5, 7, false, rng);
   split_first_index(A.diag(3), 0.0);  // column 0 of A_3 is zero: an exact zero pivot at level 0
   const Failure cpu = cpu_failure(A);
-  for (const BcrLu lu : kLus) {
-    SCOPED_TRACE(lu_name(lu));
+  for (const BcrConfig& c : kConfigs) {
+    SCOPED_TRACE(c.name);
     DeviceBcr bcr;
-    bcr.set_lu(lu);
+    configure(bcr, c);
     const Failure dev = device_failure(bcr, A);
     EXPECT_EQ(dev.level, 0);
     EXPECT_EQ(dev.block, 3);
@@ -275,10 +317,10 @@ TEST(DeviceBcr, ReportsASingularSchurComplementLikeTheCpu) {
   split_first_index(A.lower(1), 1.0);
   split_first_index(A.lower(2), 1.0);
   const Failure cpu = cpu_failure(A);
-  for (const BcrLu lu : kLus) {
-    SCOPED_TRACE(lu_name(lu));
+  for (const BcrConfig& c : kConfigs) {
+    SCOPED_TRACE(c.name);
     DeviceBcr bcr;
-    bcr.set_lu(lu);
+    configure(bcr, c);
     const Failure dev = device_failure(bcr, A);
     EXPECT_EQ(dev.level, 1);
     EXPECT_EQ(dev.block, 1);
@@ -292,10 +334,10 @@ TEST(DeviceBcr, ReportsASingularSchurComplementLikeTheCpu) {
 TEST(DeviceBcr, ReportsNonFiniteAndSingleBlockFailures) {
   SKIP_WITHOUT_GPU();
   SbtRng rng(13);
-  for (const BcrLu lu : kLus) {
-    SCOPED_TRACE(lu_name(lu));
+  for (const BcrConfig& c : kConfigs) {
+    SCOPED_TRACE(c.name);
     DeviceBcr bcr;
-    bcr.set_lu(lu);
+    configure(bcr, c);
     SbtMatrix A = testing::random_dominant_sbt(6, 5, false, rng);
     A.diag(1)(2, 2) = std::numeric_limits<double>::quiet_NaN();
     const Failure nan = device_failure(bcr, A);
