@@ -2,12 +2,12 @@
 // KKT-shaped SBT systems, with cudaEvents after a warm-up, and prints the factorization's FLOP count and rate.
 // Not a test: nothing here passes or fails (the residual is printed as a sanity check).
 //
-//   gpu_bcr_bench [--reps N] [--cpu] [--breakdown] [--lu own|cublas] [--solve inverse|lu] [--profile] [D:B ...]
+//   gpu_bcr_bench [--reps N] [--cpu] [--breakdown] [--lu own|cublas|nopivot] [--solve inverse|lu] [--profile] [D:B ...]
 //     --reps N      timed repetitions per size (default 5; the mean is printed)
 //     --cpu         also time the CPU BlockCyclicReduction (all OpenMP threads) on the same matrix
 //     --breakdown   also time the top level's cuBLAS batched primitives alone (getrf, getrs with 2B columns,
 //                   one strided-batched gemm), to show where a level's time goes
-//     --lu          which LU factors the blocks (default cuBLAS)
+//     --lu          which LU factors the blocks: own, cublas (the default) or nopivot (cuBLAS without pivoting)
 //     --solve       how the factors are applied: explicit inverses or getrs (default: the library's)
 //     --profile     also print the factorization's GPU time by phase (LU, getrs, Schur GEMMs, the rest),
 //                   from cudaEvents between its launches, of the last timed repetition
@@ -212,11 +212,12 @@ int main(int argc, char** argv) {
       cpu = true;
     } else if (arg == "--lu" && a + 1 < argc) {
       const std::string v = argv[++a];
-      if (v != "own" && v != "cublas") {
-        std::fprintf(stderr, "gpu_bcr_bench: --lu takes own or cublas, got '%s'\n", v.c_str());
+      if (v != "own" && v != "cublas" && v != "nopivot") {
+        std::fprintf(stderr, "gpu_bcr_bench: --lu takes own, cublas or nopivot, got '%s'\n", v.c_str());
         return 2;
       }
-      lu = v == "own" ? trajopt::gpu::BcrLu::Own : trajopt::gpu::BcrLu::Cublas;
+      lu = v == "own" ? trajopt::gpu::BcrLu::Own
+           : v == "nopivot" ? trajopt::gpu::BcrLu::CublasNoPivot : trajopt::gpu::BcrLu::Cublas;
     } else if (arg == "--solve" && a + 1 < argc) {
       const std::string v = argv[++a];
       if (v != "inverse" && v != "lu") {
@@ -231,7 +232,7 @@ int main(int argc, char** argv) {
     } else if (arg.find(':') != std::string::npos) {
       sizes.push_back({std::atol(arg.c_str()), std::atol(arg.c_str() + arg.find(':') + 1)});
     } else {
-      std::fprintf(stderr, "gpu_bcr_bench: unknown argument '%s' (usage: [--reps N] [--cpu] [--breakdown] [--lu own|cublas] [--solve inverse|lu] [--profile] [D:B ...])\n",
+      std::fprintf(stderr, "gpu_bcr_bench: unknown argument '%s' (usage: [--reps N] [--cpu] [--breakdown] [--lu own|cublas|nopivot] [--solve inverse|lu] [--profile] [D:B ...])\n",
                    arg.c_str());
       return 2;
     }
@@ -242,7 +243,7 @@ int main(int argc, char** argv) {
     cudaDeviceProp prop{};
     TRAJOPT_CUDA_CHECK(cudaGetDeviceProperties(&prop, 0));
     std::printf("device: %s, %d SMs; %d timed repetitions after one warm-up; 1 right-hand side; %s LU; %s solves\n",
-                prop.name, prop.multiProcessorCount, reps, lu == trajopt::gpu::BcrLu::Own ? "own" : "cuBLAS",
+                prop.name, prop.multiProcessorCount, reps, lu == trajopt::gpu::BcrLu::Own ? "own" : lu == trajopt::gpu::BcrLu::Cublas ? "cuBLAS" : "cuBLAS unpivoted",
                 solve_mode == trajopt::gpu::BcrSolve::Inverse ? "inverse" : "getrs");
     std::printf("%6s %5s %7s %12s %11s %9s %10s %10s %11s %9s\n", "D", "B", "levels", "factor GFLOP",
                 "factor ms", "GFLOP/s", "solve ms", "resid", "device MiB", cpu ? "cpu ms" : "");

@@ -260,6 +260,8 @@ struct DeviceBcr::Impl {
   void getrf(double* const* fac, int Bi, int* piv, int batch, cudaStream_t stream) {
     if (lu == BcrLu::Own) {
       batched_lu(fac, Bi, piv, batch, stream);
+    } else if (lu == BcrLu::CublasNoPivot) {
+      TRAJOPT_CUBLAS_CHECK(cublasDgetrfBatched(handle, Bi, fac, Bi, nullptr, info.data(), batch));
     } else {
       TRAJOPT_CUBLAS_CHECK(cublasDgetrfBatched(handle, Bi, fac, Bi, piv, info.data(), batch));
     }
@@ -267,6 +269,14 @@ struct DeviceBcr::Impl {
 
   // A^{-1} X for `batch` factorized blocks behind `fac` and right-hand sides behind `rhs` (m columns, ld ldb).
   void getrs(double* const* fac, const int* p, double* const* rhs, int Bi, int m, int ldb, int batch) {
+    if (lu == BcrLu::CublasNoPivot) {  // L U X = R: two triangular solves, no row interchanges
+      const double one = 1.0;
+      TRAJOPT_CUBLAS_CHECK(cublasDtrsmBatched(handle, CUBLAS_SIDE_LEFT, CUBLAS_FILL_MODE_LOWER, CUBLAS_OP_N,
+                                              CUBLAS_DIAG_UNIT, Bi, m, &one, fac, Bi, rhs, ldb, batch));
+      TRAJOPT_CUBLAS_CHECK(cublasDtrsmBatched(handle, CUBLAS_SIDE_LEFT, CUBLAS_FILL_MODE_UPPER, CUBLAS_OP_N,
+                                              CUBLAS_DIAG_NON_UNIT, Bi, m, &one, fac, Bi, rhs, ldb, batch));
+      return;
+    }
     int host_info = 0;
     TRAJOPT_CUBLAS_CHECK(
         cublasDgetrsBatched(handle, CUBLAS_OP_N, Bi, m, fac, Bi, p, rhs, ldb, &host_info, batch));

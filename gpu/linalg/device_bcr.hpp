@@ -12,8 +12,12 @@
 namespace trajopt::gpu {
 
 // Which LU factors the diagonal blocks: our batched kernel (gpu/linalg/batched_lu.hpp) or
-// cuBLAS's getrfBatched. Both write the same factor format.
-enum class BcrLu { Own, Cublas };
+// cuBLAS's getrfBatched, both with partial pivoting and the same factor format; or cuBLAS's
+// getrfBatched without pivoting (its pivot array null; the factors are then applied by two
+// triangular solves), an experiment: the blocks of a quasi-definite KKT system (H + gamma D over
+// -delta I) are all factorizable without pivoting, but with a tiny delta not stably so, and the
+// CPU pivots.
+enum class BcrLu { Own, Cublas, CublasNoPivot };
 
 // How the factorized blocks are applied. Inverse: factorize forms each factorized block's explicit
 // inverse (getrs on I, B columns) and multiplies the off-diagonal blocks by it (one strided-batched

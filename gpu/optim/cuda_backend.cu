@@ -64,6 +64,17 @@ BcrSolve bcr_solve_from_environment() {
   throw std::invalid_argument("TRAJOPT_GPU_BCR_SOLVE must be lu or inverse, got '" + s + "'");
 }
 
+// TRAJOPT_GPU_BCR_LU=cublas|own|nopivot: which LU the device BCR uses (BcrLu), the same kind of knob.
+BcrLu bcr_lu_from_environment() {
+  const char* v = std::getenv("TRAJOPT_GPU_BCR_LU");
+  if (v == nullptr || *v == '\0') return DeviceBcr().lu();
+  const std::string s(v);
+  if (s == "cublas") return BcrLu::Cublas;
+  if (s == "own") return BcrLu::Own;
+  if (s == "nopivot") return BcrLu::CublasNoPivot;
+  throw std::invalid_argument("TRAJOPT_GPU_BCR_LU must be cublas, own or nopivot, got '" + s + "'");
+}
+
 void difference(const double* b, const double* y, double* out, long size, cudaStream_t stream) {
   if (size == 0) return;
   const int threads = 256;
@@ -118,6 +129,7 @@ struct CudaBackend::Impl {
     TRAJOPT_CUBLAS_CHECK(cublasSetStream(blas, stream));
     for (auto& e : ev) TRAJOPT_CUDA_CHECK(cudaEventCreate(&e));
     bcr.set_solve(bcr_solve_from_environment());
+    bcr.set_lu(bcr_lu_from_environment());
     C.resize(static_cast<std::size_t>(size));
     Ctrial.resize(static_cast<std::size_t>(size));
   }

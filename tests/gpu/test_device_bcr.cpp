@@ -199,6 +199,20 @@ TEST(DeviceBcr, SwitchesSolveModesAndProfilesOnRequest) {
   EXPECT_LT(rel_residual(A, device_solve(bcr, A, b), b), 1e-10);
 }
 
+// cuBLAS's LU without pivoting (an experiment, BcrLu::CublasNoPivot) on the systems where no pivoting is stable:
+// diagonally dominant ones, definite and indefinite, with both solve modes.
+TEST(DeviceBcr, UnpivotedLuSolvesDiagonallyDominantSystems) {
+  SKIP_WITHOUT_GPU();
+  SbtRng rng(19);
+  for (const bool spd : {true, false}) {
+    const SbtMatrix A = testing::random_dominant_sbt(33, 10, spd, rng);
+    for (const BcrSolve solve : {BcrSolve::Inverse, BcrSolve::Lu}) {
+      SCOPED_TRACE(std::string(spd ? "SPD" : "indefinite") + (solve == BcrSolve::Inverse ? ", inverse" : ", getrs"));
+      expect_matches_cpu(A, rng, BcrConfig{BcrLu::CublasNoPivot, solve, "cuBLAS LU without pivoting"});
+    }
+  }
+}
+
 TEST(DeviceBcr, KeepsItsOwnCopyOfTheMatrix) {
   SKIP_WITHOUT_GPU();
   SbtRng rng(8);
