@@ -21,7 +21,7 @@ enum class TermType {
   NominalPose,
   Smoothness,
   JointLimit,
-  ContactSlip,  // CPU only so far: the CUDA backend refuses tasks that use it (gpu/optim/device_term_table.cpp)
+  ContactSlip,  // rows / 3 spheres: the first of the dynamics model's contact spheres; eps is the model's current smoothing
 };
 
 struct TermSpec {

@@ -3,8 +3,10 @@
 #include <cuda_runtime.h>
 
 #include <cub/block/block_reduce.cuh>
+#include <memory>
 #include <stdexcept>
 
+#include "gpu/model/device_model.hpp"
 #include "gpu/optim/device_spline.hpp"
 #include "gpu/optim/device_term_table.hpp"
 #include "gpu/util/cuda_check.hpp"
@@ -87,6 +89,11 @@ struct DeviceEvaluation::Impl {
   DeviceBuffer<int> row_term, tasks, aux_i, coord_link, parent, galerkin_lo, galerkin_hi, owner, slot;
   DeviceBuffer<double> aux_d, mass, first_moment;
   DeviceBuffer<double> X, r, Jr, tv, Cg, scalars;
+  // contact_slip (table.needs_model): the dynamics model on the device, its view in device memory
+  // (FrameData::model), and the problem's contact parameters (their smoothing, read per evaluate).
+  std::unique_ptr<DeviceModel> model;
+  DeviceBuffer<DeviceModelView> model_view;
+  const ContactParams* contact = nullptr;
   double* host_scalars = nullptr;  // pinned, 3 + T
   bool have_X = false;
   double f = 0.0, c_inf = 0.0, c_l1 = 0.0;
@@ -114,6 +121,11 @@ struct DeviceEvaluation::Impl {
     upload(parent, table.parent);
     upload(mass, table.mass);
     upload(first_moment, table.first_moment);
+    if (table.needs_model) {
+      model = std::make_unique<DeviceModel>(p.dynamics);
+      model_view.upload(&model->view(), 1);
+      contact = &p.dynamics.contact;
+    }
     if (per_frame && nc > 0) {
       upload(owner, p.layout.owner);
       upload(slot, p.layout.slot);
@@ -171,6 +183,10 @@ struct DeviceEvaluation::Impl {
     c.first_moment = first_moment.data();
     c.aux_i = aux_i.data();
     c.aux_d = aux_d.data();
+    if (model) {
+      c.model = model_view.data();
+      c.contact_smoothing = contact->smoothing;
+    }
     a.terms = terms.data();
     a.num_terms = T;
     a.row_term = row_term.data();

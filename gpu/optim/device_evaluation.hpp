@@ -26,7 +26,12 @@ struct DeviceDynamicsView {
 class DeviceEvaluation {
  public:
   // Uploads the spline weights, the term specs and the robot constants the terms read, and
-  // allocates r, Jr, Cg, X and the reduction scratch; keeps no reference to the problem.
+  // allocates r, Jr, Cg, X and the reduction scratch. Keeps no reference to the problem, except,
+  // when it has a contact_slip term, to its contact parameters p.dynamics.contact: that term
+  // reads their current smoothing at every evaluate(), as the CPU term reads the problem's (the
+  // continuation changes it between solves), so the problem must then outlive this object, as
+  // it outlives the CPU backend. Such a term also has its own device copy of p.dynamics (its
+  // contact spheres and terrain).
   explicit DeviceEvaluation(const TrajectoryProblem& p);
   ~DeviceEvaluation();
   DeviceEvaluation(DeviceEvaluation&&) noexcept;

@@ -85,9 +85,16 @@ TermTable build_term_table(const TrajectoryProblem& p) {
         tt.aux_d.insert(tt.aux_d.end(), s.upper.begin(), s.upper.end());
         for (int on : s.limited) tt.aux_d.push_back(on ? 1.0 : 0.0);
         break;
-      case TermType::ContactSlip:
-        // Not ported yet: refusing here makes `--device auto` fall back to the CPU with this reason.
-        throw std::invalid_argument("the contact_slip objective is not evaluated by the CUDA backend yet (CPU only)");
+      case TermType::ContactSlip: {
+        // The first rows / 3 contact spheres of the dynamics model, read from FrameData::model.
+        const int spheres = s.rows / 3, have = static_cast<int>(p.dynamics.contacts.size());
+        if (s.rows % 3 != 0 || spheres > have)
+          throw std::invalid_argument("device terms: contact_slip with " + std::to_string(s.rows) + " rows, the model has " +
+                                      std::to_string(have) + " contact spheres");
+        d.count = spheres;
+        tt.needs_model = true;
+        break;
+      }
       default: break;
     }
     d.scratch = tt.scratch;

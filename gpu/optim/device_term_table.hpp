@@ -18,6 +18,9 @@ struct TermTable {
   std::vector<double> aux_d;
   int m = 0;                      // residual rows per frame
   int scratch = 0;                // scratch doubles per frame
+  // A term reads the dynamics model (FrameData::model and contact_smoothing: contact_slip), which
+  // the caller provides: DeviceEvaluation uploads p.dynamics, host tests pack it (pack_model).
+  bool needs_model = false;
   // Robot constants (FrameData's model fields).
   int n = 0, K = 0, nr = 0;
   double dt = 0.0;                // [s]
@@ -29,7 +32,8 @@ struct TermTable {
 TermTable build_term_table(const TrajectoryProblem& p);
 
 // FrameData with the table's constants and host pointers to its arrays; the caller sets the
-// frame i and the batches (host tests; the device fills its own copy).
+// frame i and the batches, and with needs_model the model and contact smoothing (host tests; the
+// device fills its own copy).
 FrameData host_frame_data(const TermTable& t);
 
 }  // namespace trajopt::gpu

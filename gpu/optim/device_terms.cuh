@@ -4,7 +4,8 @@
 // (term_jacobian, column col of [d r / d x_i, d x_{i-1}, d x_{i-2}]) at a time, so that the
 // block's threads spread the frame's m rows and m x 3n entries, after a short per-frame
 // preparation (term_prework: the subtree first moments of com_velocity, the frame origin of
-// frame_target, R_i R_{i-1}^T of root_velocity) into the block's scratch. Value and Jacobian of
+// frame_target, R_i R_{i-1}^T of root_velocity, each contact sphere's rows and 3x3 derivative
+// blocks of contact_slip) into the block's scratch. Value and Jacobian of
 // each term sit side by side, in the order of residual_terms.cpp, with the same formulas and
 // operation order (results agree with the CPU to rounding).
 //
@@ -14,7 +15,13 @@
 #include <cmath>
 #include <cstddef>
 
+#if !defined(__CUDACC__)
+#include <cuda_runtime_api.h>  // __host__, __device__, __forceinline__ for terrain.cuh in a host compiler
+#endif
+
 #include "core/optim/term_spec.hpp"
+#include "gpu/dynamics/terrain.cuh"  // contact_slip: the dynamics' terrain distance, shared
+#include "gpu/model/device_model.hpp"
 
 #if defined(__CUDACC__)
 #define TRAJOPT_TERM_HD __host__ __device__
@@ -37,7 +44,7 @@ struct DeviceTerm {
   int has_rate = 0;       // root_velocity: the yaw-rate row exists
   int link = 0;           // frame_target: the link the frame is attached to
   double frame_t[3] = {0.0, 0.0, 0.0};  // frame_target: the frame origin in that link [m]
-  int count = 0;          // frame_target: waypoints
+  int count = 0;          // frame_target: waypoints; contact_slip: spheres (rows / 3)
   int aux_i = 0;          // frame_target: waypoint frames (count), then per coordinate 1 if it moves the link (n)
   int aux_d = 0;          // frame_target: targets (3 count) [m]; nominal_pose: q (rows); torque_limit: efforts (rows);
                           // joint_limit: lower (rows), upper (rows), limited 1/0 (rows); its p[0]: smoothing eps
@@ -61,6 +68,12 @@ struct FrameData {
   const double* first_moment = nullptr;    // [3 K] s = m c in the link frame [kg m]
   const int* aux_i = nullptr;
   const double* aux_d = nullptr;
+  // contact_slip: the dynamics model (gpu/model/device_model.hpp: its contact spheres, ancestor
+  // table and terrain; device memory on the device, host memory in the host tests; null when no
+  // term reads it), and the contact model's current smoothing eps [m], which the continuation
+  // changes between solves (the model's own contact parameters are not read).
+  const DeviceModelView* model = nullptr;
+  double contact_smoothing = 0.0;
 };
 
 namespace terms {
@@ -294,6 +307,57 @@ TRAJOPT_TERM_HD inline double joint_limit_jacobian(const FrameData& c, const Dev
   return t.sw * (logistic((q - a[t.rows + row]) / eps) + logistic((a[row] - q) / eps));
 }
 
+// ---- contact_slip: sqrt(w) psi(d) v_t per contact sphere k < count [m/s] ----
+// P = R p + t of the sphere's centre at frames i and i-1, v = (P - P_{i-1}) / dt, v_t = (I - n n^T) v,
+// psi = softplus(d / eps) / ln 2, d = radius - phi(P), phi and n the terrain's distance and normal
+// at P (gpu/dynamics/terrain.cuh, as the dynamics evaluates them). d P / d x_j = a_j x P + v_j for
+// the coordinates that move the sphere's link (at frame i-1 with its twists and P_{i-1}).
+// Scratch per sphere, one preparation task each: P (3), P_{i-1} (3), r (3), then d r / d P and
+// d r / d P_{i-1} (9 each, column-major).
+constexpr int kSlipScratch = 27;
+constexpr double kLn2 = 0.69314718055994531;  // softplus(0): psi's normalization
+TRAJOPT_TERM_HD inline void slip_centre(const FrameData& c, int f, int link, const double* p, double* P) {
+  const double* R = rot(c, f, link);
+  const double* t = pos(c, f, link);
+  for (int r = 0; r < 3; ++r) P[r] = (R[r] * p[0] + R[3 + r] * p[1] + R[6 + r] * p[2]) + t[r];
+}
+TRAJOPT_TERM_HD inline void contact_slip_prework(const FrameData& c, const DeviceTerm& t, double* s, int k) {
+  const DeviceModelView& m = *c.model;
+  double* o = s + kSlipScratch * k;
+  const int link = m.contact_link[k];
+  slip_centre(c, c.i, link, m.contact_p + 3 * k, o);
+  slip_centre(c, c.i - 1, link, m.contact_p + 3 * k, o + 3);
+  const V3 P = load3(o), Pp = load3(o + 3);
+  const DistanceSample g = terrain_distance(m, P);
+  const double eps = c.contact_smoothing;
+  const double d = m.contact_radius[k] - g.phi;
+  const double psi = softplus(d / eps) / kLn2;
+  const V3 v = (P - Pp) / c.dt;
+  const M3 T = identity33() - outer(g.n, g.n);
+  const V3 vt = T * v;
+  store3(o + 6, (t.sw * psi) * vt);
+  // d psi / d P = -psi'(d) dphi^T; d v_t / d P (n depends on P too); d v_t / d P_{i-1} = -T / dt.
+  const double dpsi = logistic(d / eps) / (eps * kLn2);
+  const M3 dvt_dP = (T / c.dt - dot(g.n, v) * g.dn) - outer(g.n, transpose_times(g.dn, v));
+  store33(o + 9, t.sw * (outer(vt, -dpsi * g.dphi) + psi * dvt_dP));
+  store33(o + 18, ((-t.sw * psi) * T) / c.dt);
+}
+TRAJOPT_TERM_HD inline double contact_slip_value(const double* s, int row) { return s[kSlipScratch * (row / 3) + 6 + row % 3]; }
+TRAJOPT_TERM_HD inline double contact_slip_jacobian(const FrameData& c, const double* s, int row, int col) {
+  const Column k = column(c, col);
+  if (k.s == 2) return 0.0;
+  const DeviceModelView& m = *c.model;
+  const int sphere = row / 3, r = row % 3;
+  if (!m.ancestor[static_cast<size_t>(m.coord_link[k.l]) * m.K + m.contact_link[sphere]]) return 0.0;
+  const double* o = s + kSlipScratch * sphere;
+  const double* P = o + 3 * k.s;            // P_i or P_{i-1}
+  const double* A = o + 9 + 9 * k.s;        // d r / d P or d r / d P_{i-1}
+  const double* a = ang(c, c.i - k.s, k.l);
+  const double* v = lin(c, c.i - k.s, k.l);
+  const double dP[3] = {cross(a, P, 0) + v[0], cross(a, P, 1) + v[1], cross(a, P, 2) + v[2]};
+  return A[r] * dP[0] + A[3 + r] * dP[1] + A[6 + r] * dP[2];
+}
+
 // ---- smoothness: (x_i - 2 x_{i-1} + x_{i-2}) / dt^2 [per s^2] ----
 TRAJOPT_TERM_HD inline double smoothness_value(const FrameData& c, const DeviceTerm& t, int row) {
   const double k = t.sw / (c.dt * c.dt);
@@ -316,6 +380,7 @@ TRAJOPT_TERM_HD inline int term_scratch(const FrameData& c, const DeviceTerm& t)
     case TermType::RootVelocity: return 12;
     case TermType::ComVelocity: return terms::com_scratch(c);
     case TermType::FrameTarget: return 4;
+    case TermType::ContactSlip: return terms::kSlipScratch * t.count;
     default: return 0;
   }
 }
@@ -324,6 +389,7 @@ TRAJOPT_TERM_HD inline int term_prework_tasks(const DeviceTerm& t) {
     case TermType::RootVelocity:
     case TermType::FrameTarget: return 1;
     case TermType::ComVelocity: return 2;  // frames i and i-1
+    case TermType::ContactSlip: return t.count;  // one per sphere
     default: return 0;
   }
 }
@@ -332,6 +398,7 @@ TRAJOPT_TERM_HD inline void term_prework(const FrameData& c, const DeviceTerm& t
     case TermType::RootVelocity: terms::root_velocity_prework(c, t, s); break;
     case TermType::ComVelocity: terms::com_velocity_prework(c, s, part); break;
     case TermType::FrameTarget: terms::frame_target_prework(c, t, s); break;
+    case TermType::ContactSlip: terms::contact_slip_prework(c, t, s, part); break;
     default: break;
   }
 }
@@ -350,7 +417,7 @@ TRAJOPT_TERM_HD inline double term_value(const FrameData& c, const DeviceTerm& t
     case TermType::NominalPose: return terms::nominal_pose_value(c, t, row);
     case TermType::Smoothness: return terms::smoothness_value(c, t, row);
     case TermType::JointLimit: return terms::joint_limit_value(c, t, row);
-    case TermType::ContactSlip: return 0.0;  // never on the device: device_term_table.cpp refuses it
+    case TermType::ContactSlip: return terms::contact_slip_value(s, row);
   }
   return 0.0;
 }
@@ -369,7 +436,7 @@ TRAJOPT_TERM_HD inline double term_jacobian(const FrameData& c, const DeviceTerm
     case TermType::NominalPose: return terms::nominal_pose_jacobian(c, t, row, col);
     case TermType::Smoothness: return terms::smoothness_jacobian(c, t, row, col);
     case TermType::JointLimit: return terms::joint_limit_jacobian(c, t, row, col);
-    case TermType::ContactSlip: return 0.0;  // never on the device: device_term_table.cpp refuses it
+    case TermType::ContactSlip: return terms::contact_slip_jacobian(c, s, row, col);
   }
   return 0.0;
 }

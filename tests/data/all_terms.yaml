@@ -1,8 +1,9 @@
 # Every objective type at once on the quadruped (floating base), for the device-evaluation tests
 # (tests/gpu/test_device_evaluation.cpp): root_velocity with a yaw rate and a start yaw, com_velocity,
-# frame_target waypoints, nominal_pose with a named joint, root_wrench, torque_limit and joint_limit
-# (FL_hip_roll starts 0.05 rad past its upper limit, RR_knee 0.02 rad past its lower one) besides
-# the usual terms. Short horizon; not a motion anyone should solve for.
+# frame_target waypoints, nominal_pose with a named joint, root_wrench, torque_limit, joint_limit
+# (FL_hip_roll starts 0.05 rad past its upper limit, RR_knee 0.02 rad past its lower one) and
+# contact_slip (the feet touch the flat ground and the perturbed iterate slides them) besides the
+# usual terms. Short horizon; not a motion anyone should solve for.
 schema_version: 1
 name: all_terms
 description: "Every objective type on the quadruped"
@@ -37,3 +38,4 @@ objectives:
   - {type: nominal_pose, weight: 0.5, joints: {FL_knee: -1.4}}
   - {type: smoothness, weight: 1.0e-5}
   - {type: joint_limit, weight: 100}
+  - {type: contact_slip, weight: 1.0e3}
