@@ -14,6 +14,10 @@
 #      those. OUT_DIR/suite_gpu/summary.json (the runs finished within the limit, rewritten after each)
 #      is what `scripts/update_results.py --gpu-only --gpu-summary FILE` merges into docs/results.md;
 #      suite_gpu.txt is its log. The runs' own folders stay on the machine (few files come back).
+#   7. (STEPS=bcr-modes, not in the default) the device BCR's modes side by side (docs/linear-algebra.md):
+#      gpu_bcr_bench --profile (factorization time by phase) for explicit-inverse and getrs solves with
+#      cuBLAS's pivoted LU and for inverse solves with its unpivoted LU, and `trajopt bench` of the
+#      humanoid at 1000 and 4000 frames on the CUDA backend in each (TRAJOPT_GPU_BCR_SOLVE / _LU).
 #
 #   scripts/gpu_benchmarks.sh BIN_DIR OUT_DIR [quick]
 # BIN_DIR holds trajopt, gpu_tests, gpu_roofline and gpu_bcr_bench (e.g. a device bundle's bin/).
@@ -113,6 +117,18 @@ echo "run_suite exit code ${PIPESTATUS[0]} (1: some task failed its checks; 124:
 mkdir -p "$OUT/suite_gpu"
 cp "$suite_work/suite_gpu/summary.json" "$OUT/suite_gpu/summary.json" 2>/dev/null || echo "no summary.json: no run finished"
 rm -rf "$suite_work"
+fi
+
+if has bcr-modes; then
+say "device BCR modes: solve by explicit inverses or getrs, pivoted or unpivoted LU"
+for cfg in "inverse cublas" "lu cublas" "inverse nopivot"; do
+  read -r solve lu <<< "$cfg"
+  timeout 60 "$BIN/gpu_bcr_bench" --solve "$solve" --lu "$lu" --profile --reps 3 126:120 126:188 1001:188 2>&1 |
+    tee "$OUT/bcr_${solve}_${lu}.txt"
+  TRAJOPT_GPU_BCR_SOLVE=$solve TRAJOPT_GPU_BCR_LU=$lu timeout 90 "$BIN/trajopt" -q bench configs/humanoid_walk.yaml \
+    --device cuda --frames 1000 --frames 4000 --iterations 2 --no-sparse --json "$OUT/bench_humanoid_${solve}_${lu}.json" 2>&1 |
+    tee "$OUT/bench_humanoid_${solve}_${lu}.txt"
+done
 fi
 
 say "done"
