@@ -57,7 +57,8 @@ struct RunContext {
   int seed = -1;               // --seed: perturb the initial guess with this seed (-1: the task's own)
 };
 
-// --seed's noise on the initial control points when the task sets none: 1 cm on the root
+// --seed's noise on the initial control points when the task names none (an explicit value, 0
+// included, is kept: a seed with initial_noise 0 reproduces the unperturbed start): 1 cm on the root
 // position, 0.01 rad (0.57 degrees) on its rotation and every joint. Enough to break a
 // symmetric start and to tell a robust solve from a lucky one, small against a stride.
 constexpr double kSeedNoise = 0.01;
@@ -69,7 +70,7 @@ int run_one(const std::string& path, const RunContext& rc) {
   if (rc.threads_per_task > 0 && setup.task.solver.threads == 0) setup.task.solver.threads = rc.threads_per_task;
   if (rc.seed >= 0) {
     setup.task.solver.seed = rc.seed;
-    if (setup.task.solver.initial_noise == 0.0) setup.task.solver.initial_noise = kSeedNoise;
+    if (!setup.task.solver.initial_noise_given) setup.task.solver.initial_noise = kSeedNoise;
   }
   {
     const std::lock_guard<std::mutex> lock(g_print);
@@ -179,8 +180,8 @@ Runner add_run(CLI::App& app) {
                  "Tasks solved at once in a batch (default: 1 on the CPU, up to 16 sharing the GPU)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--seed", opt->seed,
-                 "Perturb the initial guess: solver.seed = SEED, and solver.initial_noise = 0.01 where the task sets "
-                 "none (robustness runs)")
+                 "Perturb the initial guess: solver.seed = SEED, and solver.initial_noise = 0.01 where neither the "
+                 "task nor a --set names it (robustness runs)")
       ->check(CLI::NonNegativeNumber);
   return [opt]() {
     std::vector<std::string> files;

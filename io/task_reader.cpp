@@ -667,7 +667,10 @@ SolverSpec read_solver(const Reader& r, const Entry& e) {
     }
   }
   if (const Entry* x = m.find("seed")) s.seed = int_at_least(r, *x, 0);
-  if (const Entry* x = m.find("initial_noise")) s.initial_noise = non_negative(r, *x);
+  if (const Entry* x = m.find("initial_noise")) {
+    s.initial_noise = non_negative(r, *x);
+    s.initial_noise_given = true;
+  }
   if (const Entry* x = m.find("continuation_stages")) s.continuation_stages = int_at_least(r, *x, 1);
   if (const Entry* x = m.find("continuation_factor")) {
     s.continuation_factor = non_negative(r, *x);

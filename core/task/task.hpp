@@ -133,6 +133,7 @@ struct SolverSpec {
   std::string warm_start;                  // absolute path of a result.json, empty = none
   int seed = 0;                            // for perturbed initial guesses
   double initial_noise = 0.0;              // std-dev of the noise on initial control points
+  bool initial_noise_given = false;        // the task (or a --set) named initial_noise, 0 included
   // Continuation on the contact smoothing (method.md pitfall b): stage s of S solves with the
   // contact smoothing eps and friction smoothing eta multiplied by factor^(S-1-s), each stage
   // warm-started from the last, so the final stage uses the task's own values.

@@ -295,7 +295,8 @@ TEST_F(Cli, BatchOfTasksRunsConcurrentlyAndKeepsGoingPastABadOne) {
 }
 
 // --seed perturbs the initial guess: the same seed gives the same result, another seed another,
-// and result.json records the seed and the noise (0.01 where the task sets none).
+// and result.json records the seed and the noise (0.01 where the task names none; an explicit
+// initial_noise, 0 included, is kept).
 TEST_F(Cli, SeedPerturbsTheStartReproducibly) {
   const std::string task = kSource + "/configs/spider_walk.yaml";
   const auto run = [&](const std::string& seed, const std::string& out) {
@@ -311,6 +312,18 @@ TEST_F(Cli, SeedPerturbsTheStartReproducibly) {
   EXPECT_DOUBLE_EQ(a["solver"]["initial_noise"].get<double>(), 0.01);
   EXPECT_EQ(a["frames"], b["frames"]);
   EXPECT_NE(a["frames"], c["frames"]);
+  const auto run_noise = [&](const std::string& noise, const std::string& out) {
+    const Result r = run_trajopt({"-q", "run", task, "--set", "horizon.duration=0.3", "--set", "solver.max_iterations=3",
+                                  "--set", "solver.continuation_stages=1", "--set", "solver.threads=1", "--set",
+                                  "solver.initial_noise=" + noise, "--seed", "2", "--out", (dir_ / out).string()});
+    EXPECT_TRUE(r.rc == 0 || r.rc == 3) << r.output;
+    std::ifstream in(dir_ / out / "result.json");
+    return nlohmann::json::parse(in);
+  };
+  const nlohmann::json unperturbed = run_noise("0", "d");
+  EXPECT_DOUBLE_EQ(unperturbed["solver"]["initial_noise"].get<double>(), 0.0);
+  EXPECT_NE(unperturbed["frames"], c["frames"]);  // seed 2 without noise is not seed 2 with it
+  EXPECT_DOUBLE_EQ(run_noise("0.02", "e")["solver"]["initial_noise"].get<double>(), 0.02);
   EXPECT_EQ(run_trajopt({"run", task, "--seed", "-1"}).rc, 2);
 }
 
