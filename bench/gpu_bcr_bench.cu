@@ -200,8 +200,8 @@ void breakdown(const DeviceBuffer<double>& dA, long D, long B, int reps) {
 int main(int argc, char** argv) {
   int reps = 5;
   bool cpu = false, split = false;
-  trajopt::gpu::BcrLu lu = DeviceBcr().lu();
-  trajopt::gpu::BcrSolve solve_mode = DeviceBcr().solve_mode();
+  trajopt::gpu::BcrLu lu = trajopt::gpu::kDefaultBcrLu;
+  trajopt::gpu::BcrSolve solve_mode = trajopt::gpu::kDefaultBcrSolve;
   bool profile = false;
   std::vector<Size> sizes;
   for (int a = 1; a < argc; ++a) {

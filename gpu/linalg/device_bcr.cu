@@ -187,7 +187,7 @@ int to_int(std::size_t v, const char* what) {
 struct DeviceBcr::Impl {
   cublasHandle_t handle = nullptr;
   bool factorized = false;
-  BcrLu lu = BcrLu::Cublas;
+  BcrLu lu = kDefaultBcrLu;
   BcrSolve solve = kDefaultBcrSolve;
   long D = 0, B = 0;
   bool shaped_inverse = false;      // the solve mode the workspace was shaped for
@@ -394,7 +394,7 @@ void DeviceBcr::set_lu(BcrLu lu) {
   if (!impl_) impl_ = std::make_unique<Impl>();
   impl_->lu = lu;
 }
-BcrLu DeviceBcr::lu() const { return impl_ ? impl_->lu : BcrLu::Cublas; }
+BcrLu DeviceBcr::lu() const { return impl_ ? impl_->lu : kDefaultBcrLu; }
 
 void DeviceBcr::set_solve(BcrSolve solve) {
   if (!impl_) impl_ = std::make_unique<Impl>();

@@ -26,6 +26,7 @@ enum class BcrLu { Own, Cublas, CublasNoPivot };
 // level, latency-bound). The solutions agree to rounding; the solver refines either.
 enum class BcrSolve { Inverse, Lu };
 // What a new DeviceBcr (and so the CUDA backend) uses.
+inline constexpr BcrLu kDefaultBcrLu = BcrLu::Cublas;
 inline constexpr BcrSolve kDefaultBcrSolve = BcrSolve::Lu;
 
 // GPU time of factorize's phases, summed over the levels of the last factorize (cudaEvents between

@@ -67,7 +67,7 @@ BcrSolve bcr_solve_from_environment() {
 // TRAJOPT_GPU_BCR_LU=cublas|own|nopivot: which LU the device BCR uses (BcrLu), the same kind of knob.
 BcrLu bcr_lu_from_environment() {
   const char* v = std::getenv("TRAJOPT_GPU_BCR_LU");
-  if (v == nullptr || *v == '\0') return DeviceBcr().lu();
+  if (v == nullptr || *v == '\0') return kDefaultBcrLu;
   const std::string s(v);
   if (s == "cublas") return BcrLu::Cublas;
   if (s == "own") return BcrLu::Own;
@@ -177,7 +177,7 @@ struct CudaBackend::Impl {
     const double bn = std::max(norm(rhs0.data(), N), 1e-300);
     double res = relative_residual(x, residual.data(), bn);
     int steps = 0;
-    for (; steps < 3 && res > 1e-13;) {
+    while (steps < 3 && res > 1e-13) {
       ++steps;
       TRAJOPT_CUDA_CHECK(cudaMemcpyAsync(correction.data(), residual.data(), static_cast<std::size_t>(N) * sizeof(double),
                                          cudaMemcpyDeviceToDevice, stream));

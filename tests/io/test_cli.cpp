@@ -299,10 +299,13 @@ TEST_F(Cli, BatchOfTasksRunsConcurrentlyAndKeepsGoingPastABadOne) {
 // initial_noise, 0 included, is kept).
 TEST_F(Cli, SeedPerturbsTheStartReproducibly) {
   const std::string task = kSource + "/configs/spider_walk.yaml";
-  const auto run = [&](const std::string& seed, const std::string& out) {
-    const Result r = run_trajopt({"-q", "run", task, "--set", "horizon.duration=0.3", "--set", "solver.max_iterations=3",
-                              "--set", "solver.continuation_stages=1", "--set", "solver.threads=1", "--seed", seed,
-                              "--out", (dir_ / out).string()});
+  // noise: an explicit solver.initial_noise, or empty for none.
+  const auto run = [&](const std::string& seed, const std::string& out, const std::string& noise = "") {
+    std::vector<std::string> args{"-q", "run", task, "--set", "horizon.duration=0.3", "--set", "solver.max_iterations=3",
+                                  "--set", "solver.continuation_stages=1", "--set", "solver.threads=1", "--seed", seed,
+                                  "--out", (dir_ / out).string()};
+    if (!noise.empty()) args.insert(args.end(), {"--set", "solver.initial_noise=" + noise});
+    const Result r = run_trajopt(args);
     EXPECT_TRUE(r.rc == 0 || r.rc == 3) << r.output;
     std::ifstream in(dir_ / out / "result.json");
     return nlohmann::json::parse(in);
@@ -312,18 +315,10 @@ TEST_F(Cli, SeedPerturbsTheStartReproducibly) {
   EXPECT_DOUBLE_EQ(a["solver"]["initial_noise"].get<double>(), 0.01);
   EXPECT_EQ(a["frames"], b["frames"]);
   EXPECT_NE(a["frames"], c["frames"]);
-  const auto run_noise = [&](const std::string& noise, const std::string& out) {
-    const Result r = run_trajopt({"-q", "run", task, "--set", "horizon.duration=0.3", "--set", "solver.max_iterations=3",
-                                  "--set", "solver.continuation_stages=1", "--set", "solver.threads=1", "--set",
-                                  "solver.initial_noise=" + noise, "--seed", "2", "--out", (dir_ / out).string()});
-    EXPECT_TRUE(r.rc == 0 || r.rc == 3) << r.output;
-    std::ifstream in(dir_ / out / "result.json");
-    return nlohmann::json::parse(in);
-  };
-  const nlohmann::json unperturbed = run_noise("0", "d");
+  const nlohmann::json unperturbed = run("2", "d", "0");
   EXPECT_DOUBLE_EQ(unperturbed["solver"]["initial_noise"].get<double>(), 0.0);
   EXPECT_NE(unperturbed["frames"], c["frames"]);  // seed 2 without noise is not seed 2 with it
-  EXPECT_DOUBLE_EQ(run_noise("0.02", "e")["solver"]["initial_noise"].get<double>(), 0.02);
+  EXPECT_DOUBLE_EQ(run("2", "e", "0.02")["solver"]["initial_noise"].get<double>(), 0.02);
   EXPECT_EQ(run_trajopt({"run", task, "--seed", "-1"}).rc, 2);
 }
 
