@@ -14,6 +14,10 @@
 
 namespace trajopt {
 
+// A contact counts as loaded while its normal force exceeds this fraction of the body weight:
+// the validity report's stance test (slip, gait) and the contact_slip objective's load scale.
+inline constexpr double kLoadedFraction = 0.05;
+
 struct ContactParams {
   double stiffness = 2.0e4;         // k_n [N/m]
   double smoothing = 0.005;         // eps [m]

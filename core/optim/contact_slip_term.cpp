@@ -1,14 +1,17 @@
 // The contact_slip objective: loaded feet stay put. Per contact sphere c at frame i,
-//     r_c = sqrt(w) psi(d) v_t                                               [m/s]
+//     r_c = sqrt(w) g v_t                                                    [m/s]
 //     v   = (P_i - P_{i-1}) / dt,  v_t = v - (n.v) n   (tangential velocity of the sphere's centre)
-//     psi = softplus(d / eps) / ln 2,  d = radius - phi(P_i)  (penetration)
-// psi is the smooth normal force of method.md section 3 divided by its value at touching
-// (k eps ln 2), so the term weighs a sphere's sliding by the load it carries: 1 at touching,
-// e^(-c/eps)/ln 2 at clearance c (a swinging foot is free), about d/eps when pressed in. The
-// smooth friction law lets a loaded sphere slide at any speed once its force reaches mu lambda
-// (docs/results.md: the suite's feet skated at metres per second); nothing else in the
-// objective asks a stance foot to stick. eps is the contact model's current smoothing, so the
-// term follows the solver's continuation on it.
+//     g   = 1 - exp(-lambda / L),  lambda = k eps softplus(d / eps),  d = radius - phi(P_i)
+// lambda is the smooth normal force of method.md section 3 (without its damping factor) and L
+// the load at which the validity report counts a contact as loaded (5% of the body weight,
+// core/report/validity_report.hpp), so g is 0.63 at that load, 0.95 at three times it, and
+// about lambda / L below it (a swinging foot is free). The weight thus prices sliding in the
+// report's own sense and carries over between robots of any mass; weighing by lambda itself
+// (this term's first form) left light but loaded feet nearly free on heavy robots and every foot
+// of a light one (docs/results.md). The smooth friction law lets a loaded sphere slide at any
+// speed once its force reaches mu lambda; nothing else in the objective asks a stance foot to
+// stick. eps is the contact model's current smoothing, so the term follows the solver's
+// continuation on it.
 // Rows: 3 per sphere. Depends on x_i and x_{i-1}.
 #include <cmath>
 #include <memory>
@@ -24,11 +27,9 @@ namespace {
 using Eigen::Matrix3d;
 using Eigen::Vector3d;
 
-constexpr double kLn2 = 0.69314718055994531;  // softplus(0): psi's normalization
-
 class ContactSlipTerm final : public ResidualTerm {
  public:
-  ContactSlipTerm(double w, int spheres) : w_(w), sw_(std::sqrt(w)), spheres_(spheres) {}
+  ContactSlipTerm(double w, int spheres, double load) : w_(w), sw_(std::sqrt(w)), load_(load), spheres_(spheres) {}
   std::string name() const override { return "contact_slip"; }
   int rows() const override { return 3 * spheres_; }
 
@@ -36,7 +37,7 @@ class ContactSlipTerm final : public ResidualTerm {
                 bool derivatives) const override {
     const RobotModel& robot = *c.model.robot;
     const int n = c.n();
-    const double dt = c.dt(), eps = c.model.contact.smoothing;
+    const double dt = c.dt(), eps = c.model.contact.smoothing, kL = c.model.contact.stiffness / load_;
     if (derivatives) J.setZero();
     for (int k = 0; k < spheres_; ++k) {
       const ContactSphere& s = c.model.contacts[static_cast<size_t>(k)];
@@ -44,17 +45,19 @@ class ContactSlipTerm final : public ResidualTerm {
       const Vector3d Pp = c.kin.rot(c.i - 1, s.link) * s.p + c.kin.pos(c.i - 1, s.link);
       const DistanceSample g = terrain_distance(c.model.terrain, P);
       const double d = s.radius - g.phi;
-      const double psi = softplus(d / eps) / kLn2;
+      const double e = std::exp(-kL * eps * softplus(d / eps));  // exp(-lambda / L)
+      const double gl = 1.0 - e;  // g
       const Vector3d v = (P - Pp) / dt;
       const Matrix3d T = Matrix3d::Identity() - g.n * g.n.transpose();
       const Vector3d vt = T * v;
-      r.segment<3>(3 * k) = sw_ * psi * vt;
+      r.segment<3>(3 * k) = sw_ * gl * vt;
       if (!derivatives) continue;
-      // d psi / d P = psi'(d) d d / d P = -psi' dphi^T; d v_t / d P (n depends on P too).
-      const double dpsi = logistic(d / eps) / (eps * kLn2);
+      // d g / d P = g'(d) d d / d P = -g' dphi^T, g' = e k logistic(d / eps) / L; d v_t / d P
+      // (n depends on P too).
+      const double dg = e * kL * logistic(d / eps);
       const Matrix3d dvt_dP = T / dt - g.n.dot(v) * g.dn - g.n * (v.transpose() * g.dn);
-      const Matrix3d dr_dP = sw_ * (vt * (-dpsi * g.dphi.transpose()) + psi * dvt_dP);
-      const Matrix3d dr_dPp = -sw_ * psi * T / dt;
+      const Matrix3d dr_dP = sw_ * (vt * (-dg * g.dphi.transpose()) + gl * dvt_dP);
+      const Matrix3d dr_dPp = -sw_ * gl * T / dt;
       for (int j = 0; j < n; ++j) {
         if (!robot.is_ancestor_or_self(robot.coord_link[static_cast<size_t>(j)], s.link)) continue;
         const Vector3d dP = c.kin.ang(c.i, j).cross(P) + c.kin.lin(c.i, j);
@@ -65,17 +68,21 @@ class ContactSlipTerm final : public ResidualTerm {
     }
   }
 
-  TermSpec spec() const override { return base_spec(TermType::ContactSlip, w_); }
+  TermSpec spec() const override {
+    TermSpec t = base_spec(TermType::ContactSlip, w_);
+    t.load = load_;
+    return t;
+  }
 
  private:
-  double w_, sw_;
+  double w_, sw_, load_;
   int spheres_;
 };
 
 }  // namespace
 
-std::unique_ptr<ResidualTerm> make_contact_slip_term(double weight, int spheres) {
-  return std::make_unique<ContactSlipTerm>(weight, spheres);
+std::unique_ptr<ResidualTerm> make_contact_slip_term(double weight, int spheres, double load) {
+  return std::make_unique<ContactSlipTerm>(weight, spheres, load);
 }
 
 }  // namespace trajopt

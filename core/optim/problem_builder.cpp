@@ -99,7 +99,8 @@ TrajectoryProblem build_problem(const ProblemInputs& in) {
       p.terms.push_back(make_smoothness_term(w, robot));
     } else if (o.type == "contact_slip") {
       if (!p.dynamics.contacts.empty())
-        p.terms.push_back(make_contact_slip_term(w, static_cast<int>(p.dynamics.contacts.size())));
+        p.terms.push_back(make_contact_slip_term(w, static_cast<int>(p.dynamics.contacts.size()),
+                                                 kLoadedFraction * p.body_weight()));
     } else {
       throw std::invalid_argument("unknown objective type '" + o.type + "'");
     }

@@ -71,7 +71,9 @@ std::unique_ptr<ResidualTerm> make_nominal_pose_term(double weight, Eigen::Vecto
 std::unique_ptr<ResidualTerm> make_smoothness_term(double weight, const RobotModel& robot);
 // core/optim/joint_limit_term.cpp: the excursion of each actuated joint beyond its URDF limits.
 std::unique_ptr<ResidualTerm> make_joint_limit_term(double weight, const RobotModel& robot);
-// core/optim/contact_slip_term.cpp: the first `spheres` contact spheres of the dynamics model.
-std::unique_ptr<ResidualTerm> make_contact_slip_term(double weight, int spheres);
+// core/optim/contact_slip_term.cpp: the first `spheres` contact spheres of the dynamics model;
+// `load` [N] the normal force at which a sphere's sliding is priced at 63% of its full weight
+// (kLoadedFraction of the body weight).
+std::unique_ptr<ResidualTerm> make_contact_slip_term(double weight, int spheres, double load);
 
 }  // namespace trajopt

@@ -52,6 +52,7 @@ struct TermSpec {
   std::vector<double> lower, upper;
   std::vector<int> limited;
   double smoothing = 0.0;
+  double load = 0.0;                                    // contact_slip: its load scale L [N]
 };
 
 }  // namespace trajopt

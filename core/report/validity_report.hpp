@@ -12,7 +12,7 @@
 namespace trajopt {
 
 struct ReportOptions {
-  double load_fraction = 0.05;  // a contact is loaded while its normal force > this x body weight
+  double load_fraction = kLoadedFraction;  // a contact is loaded while its normal force > this x body weight
   // Forces, torques and the residual are those of FD_i, which needs frames i-2..i: make_trajectory
   // gives frames 0 and 1 zero contact forces and copies frame 2's torques and residual there.
   // Force-derived figures (residual, slip, torque, gait) start at this frame.

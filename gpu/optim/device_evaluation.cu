@@ -186,6 +186,7 @@ struct DeviceEvaluation::Impl {
     if (model) {
       c.model = model_view.data();
       c.contact_smoothing = contact->smoothing;
+      c.contact_stiffness = contact->stiffness;
     }
     a.terms = terms.data();
     a.num_terms = T;

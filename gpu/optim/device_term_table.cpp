@@ -91,7 +91,9 @@ TermTable build_term_table(const TrajectoryProblem& p) {
         if (s.rows % 3 != 0 || spheres > have)
           throw std::invalid_argument("device terms: contact_slip with " + std::to_string(s.rows) + " rows, the model has " +
                                       std::to_string(have) + " contact spheres");
+        if (!(s.load > 0.0)) throw std::invalid_argument("device terms: contact_slip without a load scale");
         d.count = spheres;
+        d.p[0] = 1.0 / s.load;
         tt.needs_model = true;
         break;
       }

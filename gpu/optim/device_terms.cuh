@@ -44,7 +44,7 @@ struct DeviceTerm {
   int has_rate = 0;       // root_velocity: the yaw-rate row exists
   int link = 0;           // frame_target: the link the frame is attached to
   double frame_t[3] = {0.0, 0.0, 0.0};  // frame_target: the frame origin in that link [m]
-  int count = 0;          // frame_target: waypoints; contact_slip: spheres (rows / 3)
+  int count = 0;          // frame_target: waypoints; contact_slip: spheres (rows / 3), its p[0]: 1 / load scale [1/N]
   int aux_i = 0;          // frame_target: waypoint frames (count), then per coordinate 1 if it moves the link (n)
   int aux_d = 0;          // frame_target: targets (3 count) [m]; nominal_pose: q (rows); torque_limit: efforts (rows);
                           // joint_limit: lower (rows), upper (rows), limited 1/0 (rows); its p[0]: smoothing eps
@@ -71,9 +71,11 @@ struct FrameData {
   // contact_slip: the dynamics model (gpu/model/device_model.hpp: its contact spheres, ancestor
   // table and terrain; device memory on the device, host memory in the host tests; null when no
   // term reads it), and the contact model's current smoothing eps [m], which the continuation
-  // changes between solves (the model's own contact parameters are not read).
+  // changes between solves, and its stiffness k [N/m] (the model's own contact parameters are
+  // not read).
   const DeviceModelView* model = nullptr;
   double contact_smoothing = 0.0;
+  double contact_stiffness = 0.0;
 };
 
 namespace terms {
@@ -307,15 +309,15 @@ TRAJOPT_TERM_HD inline double joint_limit_jacobian(const FrameData& c, const Dev
   return t.sw * (logistic((q - a[t.rows + row]) / eps) + logistic((a[row] - q) / eps));
 }
 
-// ---- contact_slip: sqrt(w) psi(d) v_t per contact sphere k < count [m/s] ----
+// ---- contact_slip: sqrt(w) g v_t per contact sphere k < count [m/s] ----
 // P = R p + t of the sphere's centre at frames i and i-1, v = (P - P_{i-1}) / dt, v_t = (I - n n^T) v,
-// psi = softplus(d / eps) / ln 2, d = radius - phi(P), phi and n the terrain's distance and normal
-// at P (gpu/dynamics/terrain.cuh, as the dynamics evaluates them). d P / d x_j = a_j x P + v_j for
+// g = 1 - exp(-lambda / L), lambda = k eps softplus(d / eps), d = radius - phi(P), phi and n the
+// terrain's distance and normal at P (gpu/dynamics/terrain.cuh, as the dynamics evaluates them),
+// L the load scale (core/optim/contact_slip_term.cpp says why). d P / d x_j = a_j x P + v_j for
 // the coordinates that move the sphere's link (at frame i-1 with its twists and P_{i-1}).
 // Scratch per sphere, one preparation task each: P (3), P_{i-1} (3), r (3), then d r / d P and
 // d r / d P_{i-1} (9 each, column-major).
 constexpr int kSlipScratch = 27;
-constexpr double kLn2 = 0.69314718055994531;  // softplus(0): psi's normalization
 TRAJOPT_TERM_HD inline void slip_centre(const FrameData& c, int f, int link, const double* p, double* P) {
   const double* R = rot(c, f, link);
   const double* t = pos(c, f, link);
@@ -329,18 +331,20 @@ TRAJOPT_TERM_HD inline void contact_slip_prework(const FrameData& c, const Devic
   slip_centre(c, c.i - 1, link, m.contact_p + 3 * k, o + 3);
   const V3 P = load3(o), Pp = load3(o + 3);
   const DistanceSample g = terrain_distance(m, P);
-  const double eps = c.contact_smoothing;
+  const double eps = c.contact_smoothing, kL = c.contact_stiffness * t.p[0];
   const double d = m.contact_radius[k] - g.phi;
-  const double psi = softplus(d / eps) / kLn2;
+  const double e = ::exp(-kL * eps * softplus(d / eps));  // exp(-lambda / L)
+  const double gl = 1.0 - e;
   const V3 v = (P - Pp) / c.dt;
   const M3 T = identity33() - outer(g.n, g.n);
   const V3 vt = T * v;
-  store3(o + 6, (t.sw * psi) * vt);
-  // d psi / d P = -psi'(d) dphi^T; d v_t / d P (n depends on P too); d v_t / d P_{i-1} = -T / dt.
-  const double dpsi = logistic(d / eps) / (eps * kLn2);
+  store3(o + 6, (t.sw * gl) * vt);
+  // d g / d P = -g'(d) dphi^T, g' = e k logistic(d / eps) / L; d v_t / d P (n depends on P too);
+  // d v_t / d P_{i-1} = -T / dt.
+  const double dg = e * kL * logistic(d / eps);
   const M3 dvt_dP = (T / c.dt - dot(g.n, v) * g.dn) - outer(g.n, transpose_times(g.dn, v));
-  store33(o + 9, t.sw * (outer(vt, -dpsi * g.dphi) + psi * dvt_dP));
-  store33(o + 18, ((-t.sw * psi) * T) / c.dt);
+  store33(o + 9, t.sw * (outer(vt, -dg * g.dphi) + gl * dvt_dP));
+  store33(o + 18, ((-t.sw * gl) * T) / c.dt);
 }
 TRAJOPT_TERM_HD inline double contact_slip_value(const double* s, int row) { return s[kSlipScratch * (row / 3) + 6 + row % 3]; }
 TRAJOPT_TERM_HD inline double contact_slip_jacobian(const FrameData& c, const double* s, int row, int col) {

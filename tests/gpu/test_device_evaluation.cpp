@@ -186,6 +186,7 @@ gpu::FrameData host_frame(const gpu::TermTable& table, const TrajectoryProblem& 
   fd.D = dyn.D.data();
   fd.model = &model.view;
   fd.contact_smoothing = p.dynamics.contact.smoothing;
+  fd.contact_stiffness = p.dynamics.contact.stiffness;
   return fd;
 }
 
