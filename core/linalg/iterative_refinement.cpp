@@ -2,14 +2,14 @@
 
 namespace trajopt {
 
-RefinedSolve solve_refined(BlockCyclicReduction& bcr, const SbtMatrix& A, const Eigen::VectorXd& b, int max_steps,
-                           double tol) {
+RefinedSolve solve_refined(BlockCyclicReduction& bcr, const SbtMatrix& A, const Eigen::VectorXd& b,
+                           const RefinementSettings& settings) {
   RefinedSolve out;
   out.x = bcr.solve(b);
   const double bn = std::max(b.norm(), 1e-300);
   Eigen::VectorXd r = b - A.multiply(out.x);
   out.relative_residual = r.norm() / bn;
-  while (out.steps < max_steps && out.relative_residual > tol) {
+  while (out.steps < settings.max_steps && out.relative_residual > settings.tolerance) {
     const Eigen::VectorXd x_new = out.x + bcr.solve(r);
     const Eigen::VectorXd r_new = b - A.multiply(x_new);
     const double res = r_new.norm() / bn;

@@ -10,6 +10,15 @@
 
 namespace trajopt {
 
+// When refinement stops: after max_steps, or once |b - A x| / |b| is below tolerance. 1e-11: most
+// of the suite's KKT solves start near 1e-11 (quadruped trot: median 6.5e-12), so one solve is
+// usually enough; solving every step to 1e-13 took 2.3 BCR solves a step against 1.6 there and
+// gave the same motion to every printed digit (docs/linear-algebra.md). Both backends use these.
+struct RefinementSettings {
+  int max_steps = 3;
+  double tolerance = 1e-11;
+};
+
 struct RefinedSolve {
   Eigen::VectorXd x;
   double relative_residual = 0.0;  // |b - A x| / |b| after refinement
@@ -17,7 +26,7 @@ struct RefinedSolve {
 };
 
 // bcr must hold the factorization of A.
-RefinedSolve solve_refined(BlockCyclicReduction& bcr, const SbtMatrix& A, const Eigen::VectorXd& b, int max_steps = 3,
-                           double tol = 1e-13);
+RefinedSolve solve_refined(BlockCyclicReduction& bcr, const SbtMatrix& A, const Eigen::VectorXd& b,
+                           const RefinementSettings& settings = {});
 
 }  // namespace trajopt

@@ -49,7 +49,7 @@ StepInfo CpuBackend::compute_step(double gamma, double delta) {
   try {
     bcr_.factorize(kkt_.K);
     timings_.factorize += since(t0);
-    RefinedSolve refined = solve_refined(bcr_, kkt_.K, kkt_.rhs);
+    RefinedSolve refined = solve_refined(bcr_, kkt_.K, kkt_.rhs, refinement_);
     sol = std::move(refined.x);
     ++timings_.kkt_solves;
     timings_.bcr_solves += 1 + refined.steps;

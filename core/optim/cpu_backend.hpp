@@ -24,6 +24,7 @@ class CpuBackend final : public SolverBackend {
   [[nodiscard]] BackendTimings timings() const override { return timings_; }
   // The problem is shared with the caller, who changes its contact parameters; nothing is cached.
   void set_contact_params(const ContactParams& /*params*/) override {}
+  void set_refinement(const RefinementSettings& settings) override { refinement_ = settings; }
 
   // For tests and diagnostics: the last evaluation and KKT system.
   [[nodiscard]] const ProblemEvaluation& evaluation() const { return eval_; }
@@ -38,6 +39,7 @@ class CpuBackend final : public SolverBackend {
   KktSystem kkt_;
   BlockCyclicReduction bcr_;
   double assembled_gamma_ = -1.0;
+  RefinementSettings refinement_;
   BackendTimings timings_;
 };
 

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "core/dynamics/contact_force.hpp"
+#include "core/linalg/iterative_refinement.hpp"
 
 namespace trajopt {
 
@@ -53,6 +54,8 @@ class SolverBackend {
   [[nodiscard]] virtual BackendTimings timings() const = 0;
   // The continuation changes the force model's smoothing between solves.
   virtual void set_contact_params(const ContactParams& params) = 0;
+  // How far compute_step refines its KKT solve (the driver sets it before its first step).
+  virtual void set_refinement(const RefinementSettings& settings) = 0;
 };
 
 }  // namespace trajopt

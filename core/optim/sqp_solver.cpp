@@ -33,6 +33,7 @@ const char* to_string(SqpStatus s) {
 SqpResult solve_sqp(SolverBackend& backend, const SqpOptions& o, const SqpCallbacks& cb) {
   const auto t_start = Clock::now();
   SqpResult res;
+  backend.set_refinement(o.refinement);
   PointValues v = backend.evaluate();
   if (!v.finite) {
     res.status = SqpStatus::Failed;

@@ -22,6 +22,7 @@ struct SqpOptions {
   double initial_damping = 1e-3;
   double min_damping = 1e-12, max_damping = 1e10;
   double delta = 1e-9;                  // multiplier regularization
+  RefinementSettings refinement;        // of each KKT solve (core/linalg/iterative_refinement.hpp)
   double armijo = 1e-4;
   double min_step = 1e-4;               // smallest line-search fraction tried
   double body_weight = 1.0;             // m g [N], scales the constraint tolerance

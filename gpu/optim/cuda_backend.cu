@@ -111,6 +111,7 @@ struct CudaBackend::Impl {
   DeviceBcr bcr;
   DeviceBuffer<double> C, Ctrial, rhs0;
   DeviceBuffer<double> product, residual, correction, candidate;  // iterative refinement
+  RefinementSettings refinement;
   cublasHandle_t blas = nullptr;
   double assembled_gamma = -1.0;
   BackendTimings timings;
@@ -164,9 +165,9 @@ struct CudaBackend::Impl {
   }
 
   // The solution of the assembled system, in kkt.rhs(), refined as the CPU's solve_refined does
-  // (core/linalg/iterative_refinement.cpp: up to 3 steps while the relative residual exceeds
-  // 1e-13 and keeps falling): BCR's fixed block order loses digits on quasi-definite systems.
-  // Returns the refinement steps taken (BCR solves after the first).
+  // (core/linalg/iterative_refinement.cpp: up to refinement.max_steps steps while the relative
+  // residual exceeds refinement.tolerance and keeps falling): BCR's fixed block order loses
+  // digits on quasi-definite systems. Returns the refinement steps taken (BCR solves after the first).
   int refine() {
     const long N = static_cast<long>(rhs0.size());
     product.resize(static_cast<std::size_t>(N));
@@ -177,7 +178,7 @@ struct CudaBackend::Impl {
     const double bn = std::max(norm(rhs0.data(), N), 1e-300);
     double res = relative_residual(x, residual.data(), bn);
     int steps = 0;
-    while (steps < 3 && res > 1e-13) {
+    while (steps < refinement.max_steps && res > refinement.tolerance) {
       ++steps;
       TRAJOPT_CUDA_CHECK(cudaMemcpyAsync(correction.data(), residual.data(), static_cast<std::size_t>(N) * sizeof(double),
                                          cudaMemcpyDeviceToDevice, stream));
@@ -296,6 +297,7 @@ std::vector<std::pair<std::string, double>> CudaBackend::term_values() const {
 BackendTimings CudaBackend::timings() const { return impl_->timings; }
 
 void CudaBackend::set_contact_params(const ContactParams& params) { impl_->dyn.set_contact_params(params); }
+void CudaBackend::set_refinement(const RefinementSettings& settings) { impl_->refinement = settings; }
 
 std::size_t CudaBackend::device_bytes() const { return impl_->estimated_bytes; }
 

@@ -38,6 +38,7 @@ class CudaBackend final : public SolverBackend {
   [[nodiscard]] std::vector<std::pair<std::string, double>> term_values() const override;
   [[nodiscard]] BackendTimings timings() const override;
   void set_contact_params(const ContactParams& params) override;
+  void set_refinement(const RefinementSettings& settings) override;
 
   // Device memory this backend's task needs, by estimated_device_bytes [bytes].
   [[nodiscard]] std::size_t device_bytes() const;

@@ -246,6 +246,7 @@ class ScriptedBackend final : public SolverBackend {
   std::vector<std::pair<std::string, double>> term_values() const override { return {}; }
   BackendTimings timings() const override { return {}; }
   void set_contact_params(const ContactParams&) override {}
+  void set_refinement(const RefinementSettings&) override {}
 
  private:
   static PointValues at(double c) { return {0.5 * (c - 1.0) * (c - 1.0), 0.0, 0.0, true}; }

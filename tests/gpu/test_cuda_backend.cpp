@@ -57,6 +57,10 @@ SqpOptions options_of(const Case& c, int iterations) {
   o.tol_relative_decrease = c.setup->task.solver.tol_relative_decrease;
   o.initial_damping = c.setup->task.solver.initial_damping;
   o.body_weight = c.problem->body_weight();
+  // Both backends refine every KKT solve to 1e-13 here (the default stops at 1e-11): their
+  // unrefined errors differ, so a looser stop would add a difference that is the tolerance's,
+  // not the backends'.
+  o.refinement.tolerance = 1e-13;
   return o;
 }
 
