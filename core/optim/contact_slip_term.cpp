@@ -3,8 +3,8 @@
 //     v   = (P_i - P_{i-1}) / dt,  v_t = v - (n.v) n   (tangential velocity of the sphere's centre)
 //     g   = 1 - exp(-lambda / L),  lambda = k eps softplus(d / eps),  d = radius - phi(P_i)
 // lambda is the smooth normal force of method.md section 3 (without its damping factor) and L
-// the load at which the validity report counts a contact as loaded (5% of the body weight,
-// core/report/validity_report.hpp), so g is 0.63 at that load, 0.95 at three times it, and
+// the load at which the validity report counts a contact as loaded (kLoadedFraction = 5% of the
+// body weight, core/dynamics/contact_force.hpp), so g is 0.63 at that load, 0.95 at three times it, and
 // about lambda / L below it (a swinging foot is free). The weight thus prices sliding in the
 // report's own sense and carries over between robots of any mass; weighing by lambda itself
 // (this term's first form) left light but loaded feet nearly free on heavy robots and every foot
