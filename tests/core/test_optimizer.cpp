@@ -246,7 +246,8 @@ class ScriptedBackend final : public SolverBackend {
   std::vector<std::pair<std::string, double>> term_values() const override { return {}; }
   BackendTimings timings() const override { return {}; }
   void set_contact_params(const ContactParams&) override {}
-  void set_refinement(const RefinementSettings&) override {}
+  void set_refinement(const RefinementSettings& s) override { refinement = s; }
+  RefinementSettings refinement;  // what the driver handed over
 
  private:
   static PointValues at(double c) { return {0.5 * (c - 1.0) * (c - 1.0), 0.0, 0.0, true}; }
@@ -273,6 +274,17 @@ TEST(SqpDriver, ARejectedLastStepIsTheIterationLimitWithItsReason) {
   const SqpResult f = solve_sqp(always_fails, o, {});
   EXPECT_EQ(f.status, SqpStatus::Failed) << "a solve that never steps is a failure";
   EXPECT_NE(f.message.find("more damping did not help"), std::string::npos) << f.message;
+}
+
+TEST(SqpDriver, HandsItsRefinementSettingsToTheBackend) {
+  SqpOptions o;
+  o.max_iterations = 2;
+  o.refinement.max_steps = 5;
+  o.refinement.tolerance = 3e-12;
+  ScriptedBackend b({});
+  solve_sqp(b, o, {});
+  EXPECT_EQ(b.refinement.max_steps, 5);
+  EXPECT_EQ(b.refinement.tolerance, 3e-12);
 }
 
 TEST(PerFrameConstraints, HoldEveryFramesRootWrenchExactlyOnce) {
@@ -370,6 +382,26 @@ TEST_P(KktTest, AssembledBlocksMatchFiniteDifferencesAndBcrMatchesDenseLu) {
   const Eigen::VectorXd x_ref = Kd.partialPivLu().solve(kkt.rhs);
   EXPECT_LT((Kd * x - kkt.rhs).norm() / kkt.rhs.norm(), 1e-10);
   EXPECT_LT((x - x_ref).norm() / x_ref.norm(), 1e-8);
+
+  // The refinement honours its settings: no steps when none are allowed; otherwise it stops at
+  // the tolerance or the step limit (or where a step stops helping), and never ends worse.
+  RefinementSettings none;
+  none.max_steps = 0;
+  none.tolerance = 0.0;  // any residual would call for a step, were steps allowed
+  const RefinedSolve unrefined = solve_refined(bcr, kkt.K, kkt.rhs, none);
+  EXPECT_EQ(unrefined.steps, 0);
+  for (const double tol : {1e-11, 1e-14}) {
+    RefinementSettings s;
+    s.tolerance = tol;
+    const RefinedSolve r = solve_refined(bcr, kkt.K, kkt.rhs, s);
+    EXPECT_LE(r.steps, s.max_steps);
+    EXPECT_LE(r.relative_residual, unrefined.relative_residual);
+    EXPECT_NEAR(r.relative_residual, (Kd * r.x - kkt.rhs).norm() / kkt.rhs.norm(), 1e-3 * r.relative_residual + 1e-14)
+        << "the reported residual is the solution's (to rounding, 1e-14)";
+    if (unrefined.relative_residual <= tol) {
+      EXPECT_EQ(r.steps, 0) << "refined a solve already within " << tol;
+    }
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Forms, KktTest,
