@@ -12,8 +12,10 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <initializer_list>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "core/linalg/block_cyclic_reduction.hpp"
 #include "gpu/dynamics/device_dynamics.hpp"
@@ -52,27 +54,30 @@ __global__ void difference_kernel(const double* __restrict__ b, const double* __
     out[k] = b[k] - y[k];
 }
 
-// TRAJOPT_GPU_BCR_SOLVE=lu|inverse picks how the device BCR applies its factors (gpu/linalg/device_bcr.hpp;
-// default kDefaultBcrSolve): a measurement knob for A/B runs of the same binary, not a task setting, since both give
-// the same refined solutions.
-BcrSolve bcr_solve_from_environment() {
-  const char* v = std::getenv("TRAJOPT_GPU_BCR_SOLVE");
-  if (v == nullptr || *v == '\0') return kDefaultBcrSolve;
+// A measurement knob for A/B runs of the same binary, not a task setting: the environment variable
+// `name` names one of `choices`; unset or empty gives `fallback`; anything else is an error that
+// lists the choices.
+template <class E>
+E choice_from_environment(const char* name, E fallback, std::initializer_list<std::pair<const char*, E>> choices) {
+  const char* v = std::getenv(name);
+  if (v == nullptr || *v == '\0') return fallback;
   const std::string s(v);
-  if (s == "lu") return BcrSolve::Lu;
-  if (s == "inverse") return BcrSolve::Inverse;
-  throw std::invalid_argument("TRAJOPT_GPU_BCR_SOLVE must be lu or inverse, got '" + s + "'");
+  std::string names;
+  for (const auto& [key, value] : choices) {
+    if (s == key) return value;
+    names += (names.empty() ? "" : ", ") + std::string(key);
+  }
+  throw std::invalid_argument(std::string(name) + " must be one of " + names + ", got '" + s + "'");
 }
 
-// TRAJOPT_GPU_BCR_LU=cublas|own|nopivot: which LU the device BCR uses (BcrLu), the same kind of knob.
+// TRAJOPT_GPU_BCR_SOLVE=lu|inverse: how the device BCR applies its factors (gpu/linalg/device_bcr.hpp;
+// both give the same refined solutions); TRAJOPT_GPU_BCR_LU=cublas|own|nopivot: which LU it uses.
+BcrSolve bcr_solve_from_environment() {
+  return choice_from_environment("TRAJOPT_GPU_BCR_SOLVE", kDefaultBcrSolve, {{"lu", BcrSolve::Lu}, {"inverse", BcrSolve::Inverse}});
+}
 BcrLu bcr_lu_from_environment() {
-  const char* v = std::getenv("TRAJOPT_GPU_BCR_LU");
-  if (v == nullptr || *v == '\0') return kDefaultBcrLu;
-  const std::string s(v);
-  if (s == "cublas") return BcrLu::Cublas;
-  if (s == "own") return BcrLu::Own;
-  if (s == "nopivot") return BcrLu::CublasNoPivot;
-  throw std::invalid_argument("TRAJOPT_GPU_BCR_LU must be cublas, own or nopivot, got '" + s + "'");
+  return choice_from_environment("TRAJOPT_GPU_BCR_LU", kDefaultBcrLu,
+                                 {{"cublas", BcrLu::Cublas}, {"own", BcrLu::Own}, {"nopivot", BcrLu::CublasNoPivot}});
 }
 
 void difference(const double* b, const double* y, double* out, long size, cudaStream_t stream) {
