@@ -13,7 +13,7 @@ namespace trajopt {
 // When refinement stops: after max_steps, or once |b - A x| / |b| is below tolerance. 1e-11: most
 // of the suite's KKT solves start near 1e-11 (quadruped trot: median 6.5e-12), so one solve is
 // usually enough; solving every step to 1e-13 took 2.3 BCR solves a step against 1.6 there and
-// gave the same motion to every printed digit (docs/linear-algebra.md). Both backends use these.
+// gave the same motion to every printed digit (docs/optimizer.md). Both backends use these.
 struct RefinementSettings {
   int max_steps = 3;
   double tolerance = 1e-11;
