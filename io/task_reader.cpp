@@ -548,16 +548,17 @@ ContactsSpec read_contacts(const Reader& r, const Entry& e) {
 const std::vector<std::pair<std::string_view, Keys>>& objective_kinds() {
   static const std::vector<std::pair<std::string_view, Keys>> kinds = {
       {"torque", {}},
-      {"root_velocity", {"velocity", "yaw_rate", "yaw_rate_deg"}},
-      {"com_velocity", {"velocity"}},
+      {"root_velocity", {"velocity", "yaw_rate", "yaw_rate_deg", "ramp"}},
+      {"com_velocity", {"velocity", "ramp"}},
       {"root_height", {"height"}},
       {"upright", {}},
-      {"heading", {"yaw", "yaw_deg"}},
+      {"heading", {"yaw", "yaw_deg", "ramp"}},
       {"frame_target", {"frame", "waypoints"}},
       {"nominal_pose", {"joints"}},
       {"smoothness", {}},
       {"torque_limit", {}},
       {"joint_limit", {}},
+      {"speed_limit", {}},
       {"root_wrench", {}},
       {"contact_slip", {}},
   };
@@ -594,6 +595,11 @@ ObjectiveSpec read_objective(const Reader& r, const Entry& e, const Task& task) 
   o.type = type;
   o.where = r.locate(e.value, e.path);
   if (const Entry* w = m.find("weight")) o.weight = non_negative(r, *w);
+  if (const Entry* x = m.find("ramp")) {
+    o.ramp = non_negative(r, *x);
+    if (o.ramp > task.horizon.duration)
+      r.fail_value(*x, fmt::format("the start-up ramp ({} s) is longer than the horizon ({} s)", o.ramp, task.horizon.duration));
+  }
 
   // Terms on the root's motion mean nothing when the root is bolted to the world.
   const bool root_term =

@@ -25,7 +25,7 @@ expect: {final_yaw_deg: 90, yaw_tolerance_deg: 10, max_distance: 0.1}   # checke
 
 objectives:
   - {type: torque, weight: 1.0e-4}
-  - {type: root_velocity, weight: 50, velocity: [0, 0, 0], yaw_rate_deg: 30}   # stay put, yaw at 30 deg/s: 90 deg in 3 s
+  - {type: root_velocity, weight: 50, velocity: [0, 0, 0], yaw_rate_deg: 32.73}   # stay put and turn 90 deg in 3 s: 90 / (3 - 0.25) deg/s after the 0.5 s start-up ramp (docs/task-format.md)
   - {type: root_height, weight: 100, height: 0.98}
   - {type: upright, weight: 20}
   - {type: nominal_pose, weight: 0.1}

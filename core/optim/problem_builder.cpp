@@ -10,6 +10,7 @@
 
 #include "core/kinematics/so3.hpp"
 #include "core/optim/stepping_guess.hpp"
+#include "core/optim/velocity_ramp.hpp"
 
 namespace trajopt {
 
@@ -52,6 +53,7 @@ TrajectoryProblem build_problem(const ProblemInputs& in) {
 
   Eigen::Vector3d guess_velocity = Eigen::Vector3d::Zero();
   double guess_yaw_rate = 0.0;  // [rad/s]
+  double guess_ramp = 0.0;      // [s] the target's start-up ramp (velocity_ramp.hpp)
   std::vector<std::pair<double, Eigen::Vector3d>> root_waypoints;  // (time [s], root position [m])
   for (const ObjectiveSpec& o : task.objectives) {
     const double w = o.weight;
@@ -61,23 +63,30 @@ TrajectoryProblem build_problem(const ProblemInputs& in) {
       p.terms.push_back(make_torque_limit_term(w, robot));
     } else if (o.type == "joint_limit") {
       p.terms.push_back(make_joint_limit_term(w, robot));
+    } else if (o.type == "speed_limit") {
+      p.terms.push_back(make_speed_limit_term(w, robot));
     } else if (o.type == "root_wrench") {
       if (nr) p.terms.push_back(make_root_wrench_term(w));
     } else if (o.type == "root_velocity") {
       const double yaw0 = nr ? so3::to_rpy(so3::exp(in.x_initial.segment<3>(3))).z() : 0.0;
-      p.terms.push_back(make_root_velocity_term(w, o.velocity, o.has_yaw_rate, o.yaw_rate, yaw0));
+      p.terms.push_back(make_root_velocity_term(w, o.velocity, o.has_yaw_rate, o.yaw_rate, yaw0, o.ramp));
       guess_velocity = o.velocity;
+      guess_ramp = o.ramp;
       if (o.has_yaw_rate) guess_yaw_rate = o.yaw_rate;
     } else if (o.type == "com_velocity") {
-      p.terms.push_back(make_com_velocity_term(w, o.velocity));
+      p.terms.push_back(make_com_velocity_term(w, o.velocity, o.ramp));
       guess_velocity = o.velocity;
+      guess_ramp = o.ramp;
     } else if (o.type == "root_height") {
       p.terms.push_back(make_root_height_term(w, o.height));
     } else if (o.type == "upright") {
       p.terms.push_back(make_upright_term(w));
     } else if (o.type == "heading") {
-      p.terms.push_back(make_heading_term(w, o.yaw, o.has_yaw_rate, o.yaw_rate));
-      if (o.has_yaw_rate) guess_yaw_rate = o.yaw_rate;
+      p.terms.push_back(make_heading_term(w, o.yaw, o.has_yaw_rate, o.yaw_rate, o.ramp));
+      if (o.has_yaw_rate) {
+        guess_yaw_rate = o.yaw_rate;
+        guess_ramp = o.ramp;
+      }
     } else if (o.type == "frame_target") {
       std::vector<int> frames;
       std::vector<Eigen::Vector3d> targets;
@@ -121,10 +130,11 @@ TrajectoryProblem build_problem(const ProblemInputs& in) {
     const double u = p.spline.greville(j);
     p.C0.col(j) = in.x_initial;
     if (!nr) continue;
-    p.C0.col(j).head<3>() += guess_velocity * (u * T);
+    const double travelled = ramp_distance(u * T, guess_ramp);  // [s] at the full target (velocity_ramp.hpp)
+    p.C0.col(j).head<3>() += guess_velocity * travelled;
     if (!root_waypoints.empty()) p.C0.col(j).head<3>() = root_path_guess(root_waypoints, in.x_initial.head<3>(), u * T);
     if (guess_yaw_rate != 0.0) {
-      const double yaw = guess_yaw_rate * u * T;
+      const double yaw = guess_yaw_rate * travelled;
       Eigen::Vector3d w = so3::log(Eigen::Matrix3d(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ())) * R0);
       // Continue the rotation vector (it may pass pi) rather than wrap it.
       const double a = w.norm();

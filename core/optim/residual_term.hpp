@@ -58,19 +58,25 @@ using TermList = std::vector<std::unique_ptr<ResidualTerm>>;
 std::unique_ptr<ResidualTerm> make_torque_term(double weight, const RobotModel& robot);
 std::unique_ptr<ResidualTerm> make_torque_limit_term(double weight, const RobotModel& robot);
 std::unique_ptr<ResidualTerm> make_root_wrench_term(double weight);
-// With a yaw rate the target velocity is given in the heading frame psi(t) = initial_yaw + rate t.
+// Velocity targets start at rest: they are scaled by the start-up ramp s(t) of duration `ramp`
+// [s] (core/optim/velocity_ramp.hpp; 0: the full target from t = 0), and a yaw rate turns the
+// heading by rate x D(t). With a yaw rate the target velocity is given in the heading frame
+// psi(t) = initial_yaw + rate D(t).
 std::unique_ptr<ResidualTerm> make_root_velocity_term(double weight, const Eigen::Vector3d& velocity, bool has_yaw_rate,
-                                                      double yaw_rate, double initial_yaw);
-std::unique_ptr<ResidualTerm> make_com_velocity_term(double weight, const Eigen::Vector3d& velocity);
+                                                      double yaw_rate, double initial_yaw, double ramp = 0.0);
+std::unique_ptr<ResidualTerm> make_com_velocity_term(double weight, const Eigen::Vector3d& velocity, double ramp = 0.0);
 std::unique_ptr<ResidualTerm> make_root_height_term(double weight, double height);
 std::unique_ptr<ResidualTerm> make_upright_term(double weight);
-std::unique_ptr<ResidualTerm> make_heading_term(double weight, double yaw, bool has_yaw_rate, double yaw_rate);
+std::unique_ptr<ResidualTerm> make_heading_term(double weight, double yaw, bool has_yaw_rate, double yaw_rate, double ramp = 0.0);
 std::unique_ptr<ResidualTerm> make_frame_target_term(double weight, int frame, std::vector<int> frames,
                                                      std::vector<Eigen::Vector3d> targets);
 std::unique_ptr<ResidualTerm> make_nominal_pose_term(double weight, Eigen::VectorXd q_nominal);
 std::unique_ptr<ResidualTerm> make_smoothness_term(double weight, const RobotModel& robot);
 // core/optim/joint_limit_term.cpp: the excursion of each actuated joint beyond its URDF limits.
 std::unique_ptr<ResidualTerm> make_joint_limit_term(double weight, const RobotModel& robot);
+// core/optim/speed_limit_term.cpp: the backward-difference speed of each actuated joint beyond its
+// URDF velocity limit.
+std::unique_ptr<ResidualTerm> make_speed_limit_term(double weight, const RobotModel& robot);
 // core/optim/contact_slip_term.cpp: the first `spheres` contact spheres of the dynamics model;
 // `load` [N] the normal force at which a sphere's sliding is priced at 63% of its full weight
 // (kLoadedFraction of the body weight).

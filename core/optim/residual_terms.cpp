@@ -6,6 +6,7 @@
 #include "core/dynamics/contact_force.hpp"
 #include "core/kinematics/so3.hpp"
 #include "core/optim/residual_term.hpp"
+#include "core/optim/velocity_ramp.hpp"
 
 namespace trajopt {
 
@@ -106,18 +107,19 @@ class RootWrenchTerm final : public ResidualTerm {
 // omega_z = vee(R_i R_{i-1}^T)_z / dt [rad/s] against it as a fourth row.
 class RootVelocityTerm final : public ResidualTerm {
  public:
-  RootVelocityTerm(double w, Vector3d v, bool has_rate, double rate, double yaw0)
-      : w_(w), sw_(std::sqrt(w)), v_(std::move(v)), has_rate_(has_rate), rate_(rate), yaw0_(yaw0) {}
+  RootVelocityTerm(double w, Vector3d v, bool has_rate, double rate, double yaw0, double ramp)
+      : w_(w), sw_(std::sqrt(w)), v_(std::move(v)), has_rate_(has_rate), rate_(rate), yaw0_(yaw0), ramp_(ramp) {}
   std::string name() const override { return "root_velocity"; }
   int rows() const override { return has_rate_ ? 4 : 3; }
   void evaluate(const FrameContext& c, Eigen::Ref<Eigen::VectorXd> r, Eigen::Ref<Eigen::MatrixXd> J,
                 bool derivatives) const override {
     const int n = c.n();
     const double dt = c.dt();
-    Vector3d target = v_;
+    const double s = ramp_factor(c.time(), ramp_);
+    Vector3d target = s * v_;
     if (has_rate_) {
-      const double psi = yaw0_ + rate_ * c.time();
-      target = Eigen::AngleAxisd(psi, Vector3d::UnitZ()) * v_;
+      const double psi = yaw0_ + rate_ * ramp_distance(c.time(), ramp_);
+      target = Eigen::AngleAxisd(psi, Vector3d::UnitZ()) * target;
     }
     r.head<3>() = sw_ * ((c.X.col(c.i).head<3>() - c.X.col(c.i - 1).head<3>()) / dt - target);
     if (derivatives) {
@@ -132,7 +134,7 @@ class RootVelocityTerm final : public ResidualTerm {
     const Eigen::Matrix3d& Rp = c.kin.rot(c.i - 1, 0);
     const Eigen::Matrix3d Q = Ri * Rp.transpose();
     const auto omega_z = [&](const Eigen::Matrix3d& M) { return 0.5 * (M(1, 0) - M(0, 1)) / dt; };
-    r(3) = sw_ * (omega_z(Q) - rate_);
+    r(3) = sw_ * (omega_z(Q) - s * rate_);
     if (!derivatives) return;
     for (int m = 0; m < 3; ++m) {
       J(3, 3 + m) = sw_ * omega_z(so3::skew(c.kin.ang(c.i, 3 + m)) * Q);
@@ -146,6 +148,7 @@ class RootVelocityTerm final : public ResidualTerm {
     t.has_yaw_rate = has_rate_;
     t.yaw_rate = rate_;
     t.initial_yaw = yaw0_;
+    t.ramp = ramp_;
     return t;
   }
 
@@ -153,7 +156,7 @@ class RootVelocityTerm final : public ResidualTerm {
   double w_, sw_;
   Vector3d v_;
   bool has_rate_;
-  double rate_, yaw0_;
+  double rate_, yaw0_, ramp_;
 };
 
 // First moment of every subtree in the world, S1_k = sum (R s + m t), and subtree masses.
@@ -179,7 +182,7 @@ void subtree_moments(const FrameContext& c, int f, std::vector<Vector3d>& S1, st
 // first moments, d com / d x_j = (a_j x S1_j + m_j v_j) / M.
 class ComVelocityTerm final : public ResidualTerm {
  public:
-  ComVelocityTerm(double w, Vector3d v) : w_(w), sw_(std::sqrt(w)), v_(std::move(v)) {}
+  ComVelocityTerm(double w, Vector3d v, double ramp) : w_(w), sw_(std::sqrt(w)), v_(std::move(v)), ramp_(ramp) {}
   std::string name() const override { return "com_velocity"; }
   int rows() const override { return 3; }
   void evaluate(const FrameContext& c, Eigen::Ref<Eigen::VectorXd> r, Eigen::Ref<Eigen::MatrixXd> J,
@@ -191,7 +194,7 @@ class ComVelocityTerm final : public ResidualTerm {
     subtree_moments(c, c.i, S1i, mi);
     subtree_moments(c, c.i - 1, S1p, mp);
     const double M = mi[0];
-    r = sw_ * ((S1i[0] - S1p[0]) / (M * dt) - v_);
+    r = sw_ * ((S1i[0] - S1p[0]) / (M * dt) - ramp_factor(c.time(), ramp_) * v_);
     if (!derivatives) return;
     J.setZero();
     for (int j = 0; j < n; ++j) {
@@ -204,12 +207,14 @@ class ComVelocityTerm final : public ResidualTerm {
   TermSpec spec() const override {
     TermSpec t = base_spec(TermType::ComVelocity, w_);
     t.velocity = v_;
+    t.ramp = ramp_;
     return t;
   }
 
  private:
   double w_, sw_;
   Vector3d v_;
+  double ramp_;
 };
 
 // Root height p_z - h [m].
@@ -264,14 +269,14 @@ class UprightTerm final : public ResidualTerm {
 // psi = yaw + yaw_rate t (a turn) or the constant yaw.
 class HeadingTerm final : public ResidualTerm {
  public:
-  HeadingTerm(double w, double yaw, bool has_rate, double rate)
-      : w_(w), sw_(std::sqrt(w)), yaw_(yaw), rate_(has_rate ? rate : 0.0), has_rate_(has_rate) {}
+  HeadingTerm(double w, double yaw, bool has_rate, double rate, double ramp)
+      : w_(w), sw_(std::sqrt(w)), yaw_(yaw), rate_(has_rate ? rate : 0.0), ramp_(ramp), has_rate_(has_rate) {}
   std::string name() const override { return "heading"; }
   int rows() const override { return 2; }
   void evaluate(const FrameContext& c, Eigen::Ref<Eigen::VectorXd> r, Eigen::Ref<Eigen::MatrixXd> J,
                 bool derivatives) const override {
     const Vector3d x = c.kin.rot(c.i, 0).col(0);
-    const double psi = yaw_ + rate_ * c.time();
+    const double psi = yaw_ + rate_ * ramp_distance(c.time(), ramp_);
     r = sw_ * (x.head<2>() - Eigen::Vector2d(std::cos(psi), std::sin(psi)));
     if (!derivatives) return;
     J.setZero();
@@ -283,11 +288,12 @@ class HeadingTerm final : public ResidualTerm {
     t.yaw = yaw_;
     t.has_yaw_rate = has_rate_;
     t.yaw_rate = rate_;
+    t.ramp = ramp_;
     return t;
   }
 
  private:
-  double w_, sw_, yaw_, rate_;
+  double w_, sw_, yaw_, rate_, ramp_;
   bool has_rate_;
 };
 
@@ -400,18 +406,18 @@ std::unique_ptr<ResidualTerm> make_torque_limit_term(double weight, const RobotM
 }
 std::unique_ptr<ResidualTerm> make_root_wrench_term(double weight) { return std::make_unique<RootWrenchTerm>(weight); }
 std::unique_ptr<ResidualTerm> make_root_velocity_term(double weight, const Eigen::Vector3d& velocity, bool has_yaw_rate,
-                                                      double yaw_rate, double initial_yaw) {
-  return std::make_unique<RootVelocityTerm>(weight, velocity, has_yaw_rate, yaw_rate, initial_yaw);
+                                                      double yaw_rate, double initial_yaw, double ramp) {
+  return std::make_unique<RootVelocityTerm>(weight, velocity, has_yaw_rate, yaw_rate, initial_yaw, ramp);
 }
-std::unique_ptr<ResidualTerm> make_com_velocity_term(double weight, const Eigen::Vector3d& velocity) {
-  return std::make_unique<ComVelocityTerm>(weight, velocity);
+std::unique_ptr<ResidualTerm> make_com_velocity_term(double weight, const Eigen::Vector3d& velocity, double ramp) {
+  return std::make_unique<ComVelocityTerm>(weight, velocity, ramp);
 }
 std::unique_ptr<ResidualTerm> make_root_height_term(double weight, double height) {
   return std::make_unique<RootHeightTerm>(weight, height);
 }
 std::unique_ptr<ResidualTerm> make_upright_term(double weight) { return std::make_unique<UprightTerm>(weight); }
-std::unique_ptr<ResidualTerm> make_heading_term(double weight, double yaw, bool has_yaw_rate, double yaw_rate) {
-  return std::make_unique<HeadingTerm>(weight, yaw, has_yaw_rate, yaw_rate);
+std::unique_ptr<ResidualTerm> make_heading_term(double weight, double yaw, bool has_yaw_rate, double yaw_rate, double ramp) {
+  return std::make_unique<HeadingTerm>(weight, yaw, has_yaw_rate, yaw_rate, ramp);
 }
 std::unique_ptr<ResidualTerm> make_frame_target_term(double weight, int frame, std::vector<int> frames,
                                                      std::vector<Eigen::Vector3d> targets) {

@@ -8,7 +8,7 @@
 
 namespace trajopt {
 
-enum class TermType {
+enum class TermType {  // new types go last (tests/gpu/test_device_evaluation.cpp counts them)
   Torque,
   TorqueLimit,
   RootWrench,
@@ -22,6 +22,7 @@ enum class TermType {
   Smoothness,
   JointLimit,
   ContactSlip,  // rows / 3 spheres: the first of the dynamics model's contact spheres; eps is the model's current smoothing
+  SpeedLimit,   // rows 2 x actuated: frame i's joint speeds, then frame i-1's (non-zero at i = 2 only)
 };
 
 struct TermSpec {
@@ -35,6 +36,7 @@ struct TermSpec {
   bool has_yaw_rate = false;
   double yaw_rate = 0.0;
   double initial_yaw = 0.0;                             // root_velocity: heading frame at t = 0 [rad]
+  double ramp = 0.0;                                    // root_velocity, com_velocity, heading: start-up ramp [s]
   double yaw = 0.0;                                     // heading: target yaw at t = 0 [rad]
   double height = 0.0;                                  // root_height [m]
   // frame_target: the robot frame (RobotModel::frames index), and the frames i with their world
@@ -53,6 +55,7 @@ struct TermSpec {
   std::vector<int> limited;
   double smoothing = 0.0;
   double load = 0.0;                                    // contact_slip: its load scale L [N]
+  std::vector<double> speed;                            // speed_limit (num_root as above): URDF velocity limits [rad/s or m/s], <= 0: none
 };
 
 }  // namespace trajopt

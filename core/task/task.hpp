@@ -100,6 +100,10 @@ struct Waypoint {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  // world [m]
 };
 
+// The default start-up ramp of velocity targets [s]: 0.8 m/s reached with a peak acceleration
+// of 2.4 m/s^2 (a quarter of g), and at most 1.5 v / 0.5 s for any target v.
+constexpr double kDefaultVelocityRamp = 0.5;
+
 // One weighted least-squares term. Which fields matter depends on the type; the parser rejects
 // keys a type does not take. Types (docs/task-format.md): torque, root_velocity, com_velocity,
 // root_height, upright, heading, frame_target, nominal_pose, smoothness, torque_limit.
@@ -109,6 +113,9 @@ struct ObjectiveSpec {
   Eigen::Vector3d velocity = Eigen::Vector3d::Zero();  // root_velocity/com_velocity target [m/s]
   double yaw_rate = 0.0;                   // root_velocity target turning rate [rad/s]
   bool has_yaw_rate = false;
+  // root_velocity, com_velocity, heading: the start-up ramp of the target [s]
+  // (core/optim/velocity_ramp.hpp), key `ramp`.
+  double ramp = kDefaultVelocityRamp;
   double height = 0.0;                     // root_height target [m] (file default: initial root z)
   double yaw = 0.0;                        // heading target [rad] (at the end if yaw_rate given;
                                            // file default: initial root yaw)

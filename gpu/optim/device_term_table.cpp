@@ -35,14 +35,17 @@ TermTable build_term_table(const TrajectoryProblem& p) {
         d.p[3] = s.yaw_rate;
         d.p[4] = s.initial_yaw;
         d.has_rate = s.has_yaw_rate ? 1 : 0;
+        d.ramp = s.ramp;
         break;
       case TermType::ComVelocity:
         for (int r = 0; r < 3; ++r) d.p[r] = s.velocity(r);
+        d.ramp = s.ramp;
         break;
       case TermType::RootHeight: d.p[0] = s.height; break;
       case TermType::Heading:
         d.p[0] = s.yaw;
         d.p[1] = s.yaw_rate;
+        d.ramp = s.ramp;
         break;
       case TermType::FrameTarget: {
         if (s.frame < 0 || s.frame >= static_cast<int>(rb.frames.size()))
@@ -84,6 +87,12 @@ TermTable build_term_table(const TrajectoryProblem& p) {
         tt.aux_d.insert(tt.aux_d.end(), s.lower.begin(), s.lower.end());
         tt.aux_d.insert(tt.aux_d.end(), s.upper.begin(), s.upper.end());
         for (int on : s.limited) tt.aux_d.push_back(on ? 1.0 : 0.0);
+        break;
+      case TermType::SpeedLimit:
+        if (s.num_root != tt.nr || static_cast<int>(s.speed.size()) * 2 != s.rows)
+          throw std::invalid_argument("device terms: speed_limit built for another robot");
+        d.aux_d = static_cast<int>(tt.aux_d.size());
+        tt.aux_d.insert(tt.aux_d.end(), s.speed.begin(), s.speed.end());
         break;
       case TermType::ContactSlip: {
         // The first rows / 3 contact spheres of the dynamics model, read from FrameData::model.

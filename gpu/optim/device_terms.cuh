@@ -42,12 +42,14 @@ struct DeviceTerm {
   // com_velocity: velocity (0..2); root_height: height (0) [m]; heading: yaw (0), rate (1).
   double p[5] = {0.0, 0.0, 0.0, 0.0, 0.0};
   int has_rate = 0;       // root_velocity: the yaw-rate row exists
+  double ramp = 0.0;      // root_velocity, com_velocity, heading: the target's start-up ramp [s]
   int link = 0;           // frame_target: the link the frame is attached to
   double frame_t[3] = {0.0, 0.0, 0.0};  // frame_target: the frame origin in that link [m]
   int count = 0;          // frame_target: waypoints; contact_slip: spheres (rows / 3), its p[0]: 1 / load scale [1/N]
   int aux_i = 0;          // frame_target: waypoint frames (count), then per coordinate 1 if it moves the link (n)
   int aux_d = 0;          // frame_target: targets (3 count) [m]; nominal_pose: q (rows); torque_limit: efforts (rows);
-                          // joint_limit: lower (rows), upper (rows), limited 1/0 (rows); its p[0]: smoothing eps
+                          // joint_limit: lower (rows), upper (rows), limited 1/0 (rows); its p[0]: smoothing eps;
+                          // speed_limit: velocity limits (rows / 2)
 };
 
 // What a term reads at frame i: the robot constants and the frame-major batches, in the layouts
@@ -107,6 +109,18 @@ TRAJOPT_TERM_HD inline double softplus(double z) { return z > 0.0 ? z + ::log1p(
 TRAJOPT_TERM_HD inline double logistic(double z) {
   return z >= 0.0 ? 1.0 / (1.0 + ::exp(-z)) : ::exp(z) / (1.0 + ::exp(z));
 }
+// The start-up ramp of velocity targets, s(t) and its integral D(t) (core/optim/velocity_ramp.hpp).
+TRAJOPT_TERM_HD inline double ramp_factor(double t, double T) {
+  if (!(T > 0.0) || t >= T) return 1.0;
+  const double u = t / T > 0.0 ? t / T : 0.0;
+  return u * u * (3.0 - 2.0 * u);
+}
+TRAJOPT_TERM_HD inline double ramp_distance(double t, double T) {
+  if (!(T > 0.0)) return t;
+  if (t >= T) return t - 0.5 * T;
+  const double u = t / T > 0.0 ? t / T : 0.0;
+  return T * u * u * u * (1.0 - 0.5 * u);
+}
 // The column col of the 3n Jacobian columns: block s (x_{i-s}) and coordinate l.
 struct Column {
   int s, l;
@@ -152,10 +166,11 @@ TRAJOPT_TERM_HD inline double root_wrench_jacobian(const FrameData& c, const Dev
 // omega_z(Q) - rate, Q = R_i R_{i-1}^T, omega_z(M) = (M(1,0) - M(0,1))/2/dt [rad/s].
 // Scratch: the target (3), then Q (9, column-major).
 TRAJOPT_TERM_HD inline void root_velocity_prework(const FrameData& c, const DeviceTerm& t, double* s) {
-  const double* v = t.p;
+  const double sr = ramp_factor(c.i * c.dt, t.ramp);
+  const double v[3] = {sr * t.p[0], sr * t.p[1], sr * t.p[2]};
   if (t.has_rate) {
     // Eigen's AngleAxis(psi, e_z) as a matrix, times v.
-    const double psi = t.p[4] + t.p[3] * (c.i * c.dt);
+    const double psi = t.p[4] + t.p[3] * ramp_distance(c.i * c.dt, t.ramp);
     const double cs = ::cos(psi), sn = ::sin(psi), c1 = 1.0 - cs;
     const double A[9] = {cs, sn, 0.0, -sn, cs, 0.0, 0.0, 0.0, c1 + cs};  // column-major, as Eigen forms it
     for (int r = 0; r < 3; ++r) s[r] = A[r] * v[0] + A[3 + r] * v[1] + A[6 + r] * v[2];
@@ -171,7 +186,7 @@ TRAJOPT_TERM_HD inline double omega_z(const FrameData& c, double m10, double m01
 TRAJOPT_TERM_HD inline double root_velocity_value(const FrameData& c, const DeviceTerm& t, const double* s, int row) {
   if (row < 3) return t.sw * ((X(c, row, c.i) - X(c, row, c.i - 1)) / c.dt - s[row]);
   const double* Q = s + 3;
-  return t.sw * (omega_z(c, Q[1], Q[3]) - t.p[3]);
+  return t.sw * (omega_z(c, Q[1], Q[3]) - ramp_factor(c.i * c.dt, t.ramp) * t.p[3]);
 }
 TRAJOPT_TERM_HD inline double root_velocity_jacobian(const FrameData& c, const DeviceTerm& t, const double* s, int row, int col) {
   const int n = c.n;
@@ -226,7 +241,7 @@ TRAJOPT_TERM_HD inline double com_velocity_value(const FrameData& c, const Devic
   const double* S1i = s;
   const double* S1p = s + 4 * c.K;
   const double M = S1i[3 * c.K];  // m_i[0]
-  return t.sw * ((S1i[row] - S1p[row]) / (M * c.dt) - t.p[row]);
+  return t.sw * ((S1i[row] - S1p[row]) / (M * c.dt) - ramp_factor(c.i * c.dt, t.ramp) * t.p[row]);
 }
 TRAJOPT_TERM_HD inline double com_velocity_jacobian(const FrameData& c, const DeviceTerm& t, const double* s, int row, int col) {
   const int n = c.n;
@@ -254,7 +269,7 @@ TRAJOPT_TERM_HD inline double upright_jacobian(const FrameData& c, const DeviceT
 
 // ---- heading: (R e_x)_xy - (cos psi, sin psi) [-], psi = yaw + rate t ----
 TRAJOPT_TERM_HD inline double heading_value(const FrameData& c, const DeviceTerm& t, int row) {
-  const double psi = t.p[0] + t.p[1] * (c.i * c.dt);
+  const double psi = t.p[0] + t.p[1] * ramp_distance(c.i * c.dt, t.ramp);
   return t.sw * (rot(c, c.i, 0)[row] - (row == 0 ? ::cos(psi) : ::sin(psi)));
 }
 TRAJOPT_TERM_HD inline double heading_jacobian(const FrameData& c, const DeviceTerm& t, int row, int col) {
@@ -307,6 +322,27 @@ TRAJOPT_TERM_HD inline double joint_limit_jacobian(const FrameData& c, const Dev
   if (col != c.nr + row || a[2 * t.rows + row] == 0.0) return 0.0;
   const double eps = t.p[0], q = X(c, c.nr + row, c.i);
   return t.sw * (logistic((q - a[t.rows + row]) / eps) + logistic((a[row] - q) / eps));
+}
+
+// ---- speed_limit: r = sw eps (sp((v - s)/eps) - sp((-v - s)/eps)), v = (q - q_prev) / dt, eps = 0.05 s [rad/s] ----
+// Rows [0, na): frame i's speeds; rows [na, 2 na): frame i-1's, at i = 2 only (core/optim/speed_limit_term.cpp).
+TRAJOPT_TERM_HD inline double speed_limit_value(const FrameData& c, const DeviceTerm& t, int row) {
+  const int na = t.rows / 2, part = row / na, j = row % na;
+  const double s = c.aux_d[t.aux_d + j];
+  if ((part == 1 && c.i != 2) || !(s > 0.0)) return 0.0;
+  const int a = c.nr + j, newer = c.i - part;
+  const double eps = 0.05 * s, v = (X(c, a, newer) - X(c, a, newer - 1)) / c.dt;
+  return t.sw * eps * (softplus((v - s) / eps) - softplus((-v - s) / eps));
+}
+TRAJOPT_TERM_HD inline double speed_limit_jacobian(const FrameData& c, const DeviceTerm& t, int row, int col) {
+  const int na = t.rows / 2, part = row / na, j = row % na;
+  const double s = c.aux_d[t.aux_d + j];
+  const Column k = column(c, col);
+  if ((part == 1 && c.i != 2) || !(s > 0.0) || k.l != c.nr + j || (k.s != part && k.s != part + 1)) return 0.0;
+  const int a = c.nr + j, newer = c.i - part;
+  const double eps = 0.05 * s, v = (X(c, a, newer) - X(c, a, newer - 1)) / c.dt;
+  const double dv = t.sw * (logistic((v - s) / eps) + logistic((-v - s) / eps)) / c.dt;
+  return k.s == part ? dv : -dv;
 }
 
 // ---- contact_slip: sqrt(w) g v_t per contact sphere k < count [m/s] ----
@@ -422,6 +458,7 @@ TRAJOPT_TERM_HD inline double term_value(const FrameData& c, const DeviceTerm& t
     case TermType::Smoothness: return terms::smoothness_value(c, t, row);
     case TermType::JointLimit: return terms::joint_limit_value(c, t, row);
     case TermType::ContactSlip: return terms::contact_slip_value(s, row);
+    case TermType::SpeedLimit: return terms::speed_limit_value(c, t, row);
   }
   return 0.0;
 }
@@ -441,6 +478,7 @@ TRAJOPT_TERM_HD inline double term_jacobian(const FrameData& c, const DeviceTerm
     case TermType::Smoothness: return terms::smoothness_jacobian(c, t, row, col);
     case TermType::JointLimit: return terms::joint_limit_jacobian(c, t, row, col);
     case TermType::ContactSlip: return terms::contact_slip_jacobian(c, s, row, col);
+    case TermType::SpeedLimit: return terms::speed_limit_jacobian(c, t, row, col);
   }
   return 0.0;
 }

@@ -17,6 +17,7 @@
 #include "core/optim/problem_evaluation.hpp"
 #include "core/optim/solver_backend.hpp"
 #include "core/optim/sqp_solver.hpp"
+#include "core/optim/velocity_ramp.hpp"
 #include "io/urdf_reader.hpp"
 #include "test_support.hpp"
 
@@ -69,6 +70,7 @@ std::unique_ptr<SmallProblem> make_small_problem(bool with_final, bool rough = f
   add("smoothness", 1e-5);
   add("joint_limit", 30.0);
   add("contact_slip", 0.3);
+  add("speed_limit", 2.0);
 
   ProblemInputs in;
   in.task = &t;
@@ -216,6 +218,126 @@ TEST(JointLimitTerm, PricesTheExcursionAndMatchesCentralDifferences) {
     }
   EXPECT_EQ(term->spec().type, TermType::JointLimit);
   EXPECT_EQ(term->spec().limited.size(), static_cast<size_t>(n - nr));
+}
+
+// The speed_limit objective on the spider (URDF velocity limit 6 rad/s on every joint): a joint
+// moving 0.2 rad in one 10 ms frame (20 rad/s) is priced at its excess 14 rad/s, one within the
+// limit next to nothing (sw eps e^{-(s - v) / eps}); frame 1's speeds are priced at frame 2 only; the Jacobian matches central
+// differences at frame 2 (both row blocks) and at frame 3.
+TEST(SpeedLimitTerm, PricesTheExcessSpeedAndMatchesCentralDifferences) {
+  const RobotModel robot = load_robot(testing::source_dir() + "/robots/spider.urdf", BaseType::Floating);
+  DynamicsModel dm;
+  dm.robot = &robot;
+  dm.dt = 0.01;
+  const int n = robot.num_coords(), nr = robot.num_root(), na = n - nr;
+  const double w = 9.0, sw = 3.0, s = robot.limits[static_cast<size_t>(nr)].velocity;
+  ASSERT_NEAR(s, 6.0, 1e-12) << "the test assumes the spider's 6 rad/s limit";
+  const auto term = make_speed_limit_term(w, robot);
+  ASSERT_EQ(term->rows(), 2 * na);
+  Eigen::MatrixXd X = Eigen::MatrixXd::Zero(n, 4);
+  X(nr + 0, 2) = 0.2;    // joint 0: 20 rad/s from frame 1 to 2
+  X(nr + 1, 2) = 0.01;   // joint 1: 1 rad/s, inside
+  X(nr + 2, 1) = -0.3;   // joint 2: -30 rad/s from frame 0 to 1, then +30 from 1 to 2
+  X(nr + 3, 3) = 0.15;   // joint 3: 15 rad/s from frame 2 to 3
+  KinematicsBatch kin;
+  DynamicsBatch dyn;
+  Eigen::VectorXd r(term->rows());
+  Eigen::MatrixXd J(term->rows(), 3 * n);
+  term->evaluate(FrameContext{dm, X, kin, dyn, 2}, r, J, true);
+  EXPECT_NEAR(r(0), sw * 14.0, sw * 1e-6) << "20 rad/s against 6";
+  EXPECT_NEAR(r(1), 0.0, 1e-6) << "1 rad/s is inside";
+  EXPECT_NEAR(r(2), sw * 24.0, sw * 1e-6) << "+30 rad/s";
+  EXPECT_NEAR(r(na + 2), -sw * 24.0, sw * 1e-6) << "frame 1's -30 rad/s, priced at frame 2";
+  EXPECT_NEAR(r(na + 0), 0.0, 1e-9) << "joint 0 still at frame 1";
+  const double h = 1e-7;
+  for (int i : {2, 3}) {
+    term->evaluate(FrameContext{dm, X, kin, dyn, i}, r, J, true);
+    if (i == 3) {
+      EXPECT_EQ(r.tail(na).cwiseAbs().maxCoeff(), 0.0) << "frame i-1's rows are zero after frame 2";
+    }
+    Eigen::VectorXd rp(term->rows()), rm(term->rows());
+    Eigen::MatrixXd unused(term->rows(), 3 * n);
+    for (int b = 0; b < 3; ++b)
+      for (int l = 0; l < n; ++l) {
+        Eigen::MatrixXd Xp = X, Xm = X;
+        Xp(l, i - b) += h;
+        Xm(l, i - b) -= h;
+        term->evaluate(FrameContext{dm, Xp, kin, dyn, i}, rp, unused, false);
+        term->evaluate(FrameContext{dm, Xm, kin, dyn, i}, rm, unused, false);
+        const Eigen::VectorXd fd = (rp - rm) / (2 * h);
+        EXPECT_LT((J.col(b * n + l) - fd).cwiseAbs().maxCoeff(), 1e-5 * sw) << "frame " << i << ", column " << b * n + l;
+      }
+  }
+  EXPECT_EQ(term->spec().type, TermType::SpeedLimit);
+  EXPECT_EQ(term->spec().speed.size(), static_cast<size_t>(na));
+}
+
+// The start-up ramp: s rises from 0 to 1 over T with zero slope at both ends, D is its
+// integral (central differences of D give s), and T = 0 is no ramp.
+TEST(VelocityRamp, RisesSmoothlyAndItsIntegralIsTheDistance) {
+  const double T = 0.5;
+  EXPECT_EQ(ramp_factor(0.0, T), 0.0);
+  EXPECT_NEAR(ramp_factor(0.25, T), 0.5, 1e-15);
+  EXPECT_EQ(ramp_factor(T, T), 1.0);
+  EXPECT_EQ(ramp_factor(2.0, T), 1.0);
+  EXPECT_EQ(ramp_factor(-0.1, T), 0.0) << "before the start";
+  EXPECT_NEAR(ramp_distance(T, T), 0.5 * T, 1e-15);
+  EXPECT_NEAR(ramp_distance(3.0, T), 3.0 - 0.5 * T, 1e-15);
+  EXPECT_EQ(ramp_factor(0.1, 0.0), 1.0);
+  EXPECT_EQ(ramp_distance(0.1, 0.0), 0.1);
+  const double h = 1e-6;
+  double prev = -1.0;
+  for (double t = 0.01; t < 0.8; t += 0.01) {
+    EXPECT_NEAR((ramp_distance(t + h, T) - ramp_distance(t - h, T)) / (2 * h), ramp_factor(t, T), 1e-8) << "t = " << t;
+    EXPECT_GE(ramp_factor(t, T), prev) << "monotone at t = " << t;
+    prev = ramp_factor(t, T);
+  }
+  EXPECT_NEAR((ramp_factor(h, T) - ramp_factor(0.0, T)) / h, 0.0, 1e-4) << "zero slope at the start";
+  EXPECT_NEAR((ramp_factor(T, T) - ramp_factor(T - h, T)) / h, 0.0, 1e-4) << "zero slope at the end";
+}
+
+// root_velocity and com_velocity with a ramp: a root (and a centre of mass) moving at exactly
+// s(t_i) v over frame i leaves no residual, inside the ramp and after it; the yaw-rate row
+// compares against s(t_i) rate, and the heading frame has turned by rate D(t_i).
+TEST(VelocityRamp, VelocityTargetsFollowTheRamp) {
+  const RobotModel robot = load_robot(testing::source_dir() + "/robots/spider.urdf", BaseType::Floating);
+  DynamicsModel dm;
+  dm.robot = &robot;
+  dm.dt = 0.01;
+  const int n = robot.num_coords();
+  const double T = 0.5, rate = 0.4;
+  const Eigen::Vector3d v(0.6, 0.0, 0.0);
+  const auto root = make_root_velocity_term(1.0, v, true, rate, 0.0, T);
+  const auto com = make_com_velocity_term(1.0, v, T);
+  const auto plain = make_root_velocity_term(1.0, v, false, 0.0, 0.0, T);
+  for (int i : {10, 30, 70}) {
+    const double t = i * dm.dt, s = ramp_factor(t, T), psi = rate * ramp_distance(t, T);
+    Eigen::MatrixXd X = Eigen::MatrixXd::Zero(n, i + 1);
+    // Frames i-1 and i: translated by s v dt (in the heading frame psi for the turning term's
+    // check below), turned about z by s rate dt.
+    const Eigen::Vector3d step = Eigen::AngleAxisd(psi, Eigen::Vector3d::UnitZ()) * (s * v * dm.dt);
+    X.col(i).head<3>() = step;
+    X(5, i - 1) = psi - s * rate * dm.dt;
+    X(5, i) = psi;
+    KinematicsBatch kin;
+    DynamicsBatch dyn;
+    forward_kinematics(robot, X, kin, 1);
+    Eigen::VectorXd r(4);
+    Eigen::MatrixXd J(4, 3 * n);
+    root->evaluate(FrameContext{dm, X, kin, dyn, i}, r, J, false);
+    EXPECT_LT(r.head<3>().cwiseAbs().maxCoeff(), 1e-12) << "turning root_velocity at t = " << t << ": " << r.transpose();
+    // The term's yaw rate is that of R_i R_{i-1}^T's skew part, sin(dpsi) / dt.
+    EXPECT_NEAR(r(3), std::sin(s * rate * dm.dt) / dm.dt - s * rate, 1e-12) << "yaw-rate row at t = " << t;
+    Eigen::VectorXd r3(3);
+    Eigen::MatrixXd J3(3, 3 * n);
+    Eigen::MatrixXd Xs = Eigen::MatrixXd::Zero(n, i + 1);  // no turn: a pure translation by s v dt
+    Xs.col(i).head<3>() = s * v * dm.dt;
+    forward_kinematics(robot, Xs, kin, 1);
+    plain->evaluate(FrameContext{dm, Xs, kin, dyn, i}, r3, J3, false);
+    EXPECT_LT(r3.cwiseAbs().maxCoeff(), 1e-12) << "root_velocity at t = " << t;
+    com->evaluate(FrameContext{dm, Xs, kin, dyn, i}, r3, J3, false);
+    EXPECT_LT(r3.cwiseAbs().maxCoeff(), 1e-9) << "com_velocity at t = " << t << " (a rigid translation moves the com alike)";
+  }
 }
 
 // A backend scripted to fail its KKT solve on chosen calls, on f(c) = (c - 1)^2 / 2 (no

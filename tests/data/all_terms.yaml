@@ -39,3 +39,4 @@ objectives:
   - {type: smoothness, weight: 1.0e-5}
   - {type: joint_limit, weight: 100}
   - {type: contact_slip, weight: 1.0e3}
+  - {type: speed_limit, weight: 2}

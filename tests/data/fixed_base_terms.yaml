@@ -23,3 +23,4 @@ objectives:
   - {type: nominal_pose, weight: 0.1}
   - {type: smoothness, weight: 1.0e-5}
   - {type: root_wrench, weight: 1.0e-3}
+  - {type: speed_limit, weight: 2}

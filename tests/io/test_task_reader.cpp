@@ -126,7 +126,7 @@ contacts:
 objectives:
   - {type: torque, weight: 1.0e-3}
   - {type: root_velocity, weight: 10, velocity: [0.5, 0, 0], yaw_rate_deg: 10}
-  - {type: com_velocity, velocity: [0.2, 0, 0]}
+  - {type: com_velocity, velocity: [0.2, 0, 0], ramp: 0.25}
   - {type: root_height, weight: 1, height: 0.15}
   - {type: upright, weight: 2}
   - {type: heading, weight: 3, yaw_deg: -90}
@@ -228,7 +228,9 @@ output:
   EXPECT_EQ(o[1].velocity, Eigen::Vector3d(0.5, 0, 0));
   EXPECT_TRUE(o[1].has_yaw_rate);
   EXPECT_NEAR(o[1].yaw_rate, 10 * kDeg, 1e-15);
+  EXPECT_EQ(o[1].ramp, kDefaultVelocityRamp);  // default
   EXPECT_EQ(o[2].type, "com_velocity");
+  EXPECT_EQ(o[2].ramp, 0.25);
   EXPECT_EQ(o[2].weight, 1.0);  // default
   EXPECT_EQ(o[2].velocity, Eigen::Vector3d(0.2, 0, 0));
   EXPECT_FALSE(o[2].has_yaw_rate);
@@ -488,6 +490,11 @@ std::vector<ErrorCase> error_cases() {
        "objective type 'torque' does not take the key 'velocity'; it takes: type, weight"},
       {"ObjectiveMissingKey", minimal_with("objectives:\n  - {type: frame_target, frame: foot}\n"), "{type", 0,
        "objectives.0.waypoints", "missing required key 'waypoints'"},
+      {"RampLongerThanTheHorizon",
+       minimal_with("objectives:\n  - {type: root_velocity, velocity: [1, 0, 0], ramp: 1.5}\n"), "1.5", 0,
+       "objectives.0.ramp", "the start-up ramp (1.5 s) is longer than the horizon (1 s)"},
+      {"RampOnATermWithoutTarget", minimal_with("objectives:\n  - {type: torque, ramp: 0.2}\n"), "ramp", 0,
+       "objectives.0.ramp", "objective type 'torque' does not take the key 'ramp'"},
       {"NegativeWeight", minimal_with("objectives:\n  - {type: torque, weight: -1}\n"), "-1", 0,
        "objectives.0.weight", "must be >= 0"},
       {"WaypointOutsideHorizon",
