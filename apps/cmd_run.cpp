@@ -25,6 +25,7 @@
 #include "core/optim/continuation.hpp"
 #include "core/optim/problem_builder.hpp"
 #include "core/optim/sqp_solver.hpp"
+#include "core/optim/weight_schedule.hpp"
 #include "core/trajectory/trajectory.hpp"
 #include "io/input_error.hpp"
 #include "io/render/render_after_run.hpp"
@@ -82,9 +83,10 @@ int run_one(const std::string& path, const RunContext& rc) {
   ProblemInputs in = setup.problem_inputs();
   if (!setup.task.solver.warm_start.empty())
     in.warm_start_frames = read_result_configurations(setup.task.solver.warm_start, setup.model).X;
-  TrajectoryProblem problem = build_problem(in);
-  BackendChoice choice = make_backend(requested, problem, setup.task.name);
-  SolverBackend& backend = *choice.backend;
+  const int weight_solves = weight_stages(setup.task);
+  set_weight_stage(setup.task, 0);
+  auto problem = std::make_unique<TrajectoryProblem>(build_problem(in));
+  BackendChoice choice = make_backend(requested, *problem, setup.task.name);
 
   SqpOptions so;
   so.max_iterations = setup.task.solver.max_iterations;
@@ -92,7 +94,7 @@ int run_one(const std::string& path, const RunContext& rc) {
   so.tol_stationarity = setup.task.solver.tol_stationarity;
   so.tol_relative_decrease = setup.task.solver.tol_relative_decrease;
   so.initial_damping = setup.task.solver.initial_damping;
-  so.body_weight = problem.body_weight();
+  so.body_weight = problem->body_weight();
 
   const bool tty = !rc.batch && isatty(STDERR_FILENO) != 0 && spdlog::get_level() <= spdlog::level::info;
   SqpCallbacks cb;
@@ -108,26 +110,61 @@ int run_one(const std::string& path, const RunContext& rc) {
                 << "] " << it.iteration << "/" << so.max_iterations << std::flush;
     }
   };
-  spdlog::info("solving '{}' on the {} backend ({})", setup.task.name, backend.name(),
+  spdlog::info("solving '{}' on the {} backend ({})", setup.task.name, choice.backend->name(),
                choice.device == Device::Cuda ? choice.device_name
                : setup.task.solver.threads > 0 ? std::to_string(setup.task.solver.threads) + " threads"
                                                : std::string("all threads"));
   ContinuationOptions co;
   co.stages = setup.task.solver.continuation_stages;
   co.factor = setup.task.solver.continuation_factor;
-  const ContinuationResult cr = solve_with_continuation(problem, backend, so, co, cb, [&](int s, const ContactParams& cp) {
-    spdlog::info("{}stage {}/{}: contact smoothing {:.2g} m, friction smoothing {:.2g} m/s", prefix, s + 1, co.stages, cp.smoothing,
-                 cp.friction_smoothing);
-  });
-  SqpResult res = cr.final;
-  res.iterations = cr.total_iterations;
-  res.seconds = cr.seconds;
-  res.history.clear();  // the whole convergence history, stage after stage
-  for (const SqpResult& st : cr.stages) res.history.insert(res.history.end(), st.history.begin(), st.history.end());
+  SqpResult res;
+  BackendTimings tm;
+  nlohmann::json stages_json = nlohmann::json::array();
+  for (int w = 0; w < weight_solves; ++w) {
+    if (w > 0) {
+      // The next solve of the weight schedule (weight_schedule.hpp): the same problem with the
+      // next weights, on a fresh backend of the same device, from the last solve's iterate. The
+      // contact smoothing is at its final value already, so no continuation on it.
+      in.warm_start_frames = problem->spline.evaluate(choice.backend->iterate());
+      tm += choice.backend->timings();
+      set_weight_stage(setup.task, w);
+      auto next = std::make_unique<TrajectoryProblem>(build_problem(in));
+      BackendChoice next_choice = make_backend(choice.device, *next, setup.task.name);
+      choice = std::move(next_choice);  // the old backend goes before the problem it reads
+      problem = std::move(next);
+      co.stages = 1;
+    }
+    if (weight_solves > 1) {
+      std::string weights;
+      for (const ObjectiveSpec& o : setup.task.objectives)
+        if (!o.schedule.empty()) weights += fmt::format("{}{} {:.3g}", weights.empty() ? "" : ", ", o.type, o.weight);
+      spdlog::info("{}weight schedule, solve {}/{}: {}", prefix, w + 1, weight_solves, weights);
+    }
+    const ContinuationResult cr =
+        solve_with_continuation(*problem, *choice.backend, so, co, cb, [&](int s, const ContactParams& cp) {
+          spdlog::info("{}stage {}/{}: contact smoothing {:.2g} m, friction smoothing {:.2g} m/s", prefix, s + 1, co.stages,
+                       cp.smoothing, cp.friction_smoothing);
+        });
+    const int before = res.iterations;
+    const double seconds = res.seconds;
+    std::vector<IterationRecord> history = std::move(res.history);
+    res = cr.final;
+    res.iterations = before + cr.total_iterations;
+    res.seconds = seconds + cr.seconds;
+    res.history = std::move(history);  // the whole convergence history, stage after stage
+    for (const SqpResult& st : cr.stages) res.history.insert(res.history.end(), st.history.begin(), st.history.end());
+    nlohmann::json weights = nlohmann::json::object();
+    for (const ObjectiveSpec& o : setup.task.objectives)
+      if (!o.schedule.empty()) weights[o.type] = o.weight;
+    stages_json.push_back({{"solve", w + 1}, {"weights", weights}, {"status", to_string(cr.final.status)},
+                           {"iterations", cr.total_iterations}, {"objective", 2.0 * cr.final.f}});
+    if (cr.final.status == SqpStatus::Interrupted || cr.final.status == SqpStatus::Failed) break;
+  }
+  tm += choice.backend->timings();
+  SolverBackend& backend = *choice.backend;
   if (tty) std::cerr << "\r\033[K";
 
-  const Trajectory traj = make_trajectory(problem.dynamics, problem.spline.evaluate(backend.iterate()), problem.threads);
-  const BackendTimings tm = backend.timings();
+  const Trajectory traj = make_trajectory(problem->dynamics, problem->spline.evaluate(backend.iterate()), problem->threads);
   nlohmann::json info{{"backend", backend.name()},
                       {"device", choice.device_name},
                       {"status", to_string(res.status)},
@@ -139,10 +176,11 @@ int run_one(const std::string& path, const RunContext& rc) {
                       {"seconds", res.seconds},
                       {"timings", {{"evaluate", tm.evaluate}, {"assemble", tm.assemble}, {"solve", tm.solve}, {"factorize", tm.factorize},
                                    {"line_search", tm.line_search}, {"kkt_solves", tm.kkt_solves}, {"bcr_solves", tm.bcr_solves}}},
-                      {"control_points", problem.num_control_points()},
+                      {"control_points", problem->num_control_points()},
                       {"seed", setup.task.solver.seed},
                       {"initial_noise", setup.task.solver.initial_noise},
                       {"history", history_json(res)}};
+  if (weight_solves > 1) info["weight_schedule"] = stages_json;
   for (const auto& [name, value] : backend.term_values()) info["terms"][name] = 2.0 * value;
   info["validity"] = validity_report_json(setup, traj);  // docs/report.md
   const std::string dir = rc.out.empty() ? setup.task.output.directory : rc.out;

@@ -587,7 +587,7 @@ ObjectiveSpec read_objective(const Reader& r, const Entry& e, const Task& task) 
     for (const auto& k : kinds) names.push_back(k.first);
     r.fail_value(type_e, fmt::format("unknown objective type '{}'; known types: {}", type, join_names(names)));
   }
-  Keys allowed = {"type", "weight"};
+  Keys allowed = {"type", "weight", "schedule"};
   allowed.insert(allowed.end(), kind->second.begin(), kind->second.end());
   const Map m(r, e, allowed, fmt::format("objective type '{}'", type));
 
@@ -595,6 +595,18 @@ ObjectiveSpec read_objective(const Reader& r, const Entry& e, const Task& task) 
   o.type = type;
   o.where = r.locate(e.value, e.path);
   if (const Entry* w = m.find("weight")) o.weight = non_negative(r, *w);
+  if (const Entry* x = m.find("schedule")) {
+    if (m.find("weight")) r.fail_value(*x, "give either 'weight' or 'schedule' (the weights of successive solves), not both");
+    const std::vector<Entry> items = r.list(*x, "weights");
+    if (items.empty()) r.fail_value(*x, "expected at least one weight");
+    for (const Entry& item : items) o.schedule.push_back(non_negative(r, item));
+    o.weight = o.schedule.front();
+    // One weight per solve: every schedule of the task has the same length (the objectives read so far).
+    for (const ObjectiveSpec& earlier : task.objectives)
+      if (!earlier.schedule.empty() && earlier.schedule.size() != o.schedule.size())
+        r.fail_value(*x, fmt::format("every schedule gives one weight per solve: this one has {}, an earlier one (line {}) {}",
+                                     o.schedule.size(), earlier.where.line, earlier.schedule.size()));
+  }
   if (const Entry* x = m.find("ramp")) {
     o.ramp = non_negative(r, *x);
     if (o.ramp > task.horizon.duration)

@@ -35,3 +35,6 @@ objectives:
   - {type: smoothness, weight: 1.0e-5}
   - {type: root_wrench, weight: 10}
   - {type: torque_limit, weight: 10}
+  # Stance feet that stick: the slip priced ever more strongly, each solve from the last motion
+  # (docs/results.md, "Weight schedules").
+  - {type: contact_slip, schedule: [1.0e4, 1.0e5, 1.0e6, 3.0e6]}

@@ -29,3 +29,6 @@ objectives:
   - {type: torque_limit, weight: 10}
   - {type: smoothness, weight: 1.0e-6}
   - {type: root_wrench, weight: 10}                       # every frame in balance, not only on average (docs/results.md)
+  # Stance feet that stick: the slip priced ever more strongly, each solve from the last motion
+  # (a cold solve at 3e7 ends in a worse local minimum; docs/results.md, "Weight schedules").
+  - {type: contact_slip, schedule: [1.0e5, 1.0e6, 3.0e6, 1.0e7, 3.0e7]}

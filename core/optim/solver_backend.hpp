@@ -33,6 +33,18 @@ struct BackendTimings {             // cumulative seconds
   double factorize = 0.0;           // the BCR factorizations alone (part of solve)
   long kkt_solves = 0;              // compute_step calls that reached the BCR solve
   long bcr_solves = 0;              // BCR solves, iterative-refinement steps included
+
+  // The sum over several backends (the solves of a weight schedule).
+  BackendTimings& operator+=(const BackendTimings& o) {
+    evaluate += o.evaluate;
+    assemble += o.assemble;
+    solve += o.solve;
+    line_search += o.line_search;
+    factorize += o.factorize;
+    kkt_solves += o.kkt_solves;
+    bcr_solves += o.bcr_solves;
+    return *this;
+  }
 };
 
 class SolverBackend {

@@ -110,6 +110,9 @@ constexpr double kDefaultVelocityRamp = 0.5;
 struct ObjectiveSpec {
   std::string type;
   double weight = 1.0;
+  // Continuation on the weight (core/optim/weight_schedule.hpp): the weights of successive
+  // solves, each warm-started from the one before; empty: `weight` throughout. Key `schedule`.
+  std::vector<double> schedule;
   Eigen::Vector3d velocity = Eigen::Vector3d::Zero();  // root_velocity/com_velocity target [m/s]
   double yaw_rate = 0.0;                   // root_velocity target turning rate [rad/s]
   bool has_yaw_rate = false;

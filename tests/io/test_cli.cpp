@@ -322,6 +322,27 @@ TEST_F(Cli, SeedPerturbsTheStartReproducibly) {
   EXPECT_EQ(run_trajopt({"run", task, "--seed", "-1"}).rc, 2);
 }
 
+// A weight schedule runs one solve per weight: the log names each solve, result.json lists them
+// with their weights, and their iterations (and history) add up to the run's.
+TEST_F(Cli, WeightScheduleSolvesOncePerWeightFromTheLastMotion) {
+  const std::string task = kSource + "/configs/spider_walk.yaml";
+  const Result r = run_trajopt({"run", task, "--set", "horizon.duration=0.3", "--set", "solver.max_iterations=4", "--set",
+                                "solver.continuation_stages=1", "--set", "solver.threads=1", "--set",
+                                "objectives.8={type: contact_slip, schedule: [1.0e2, 1.0e3]}", "--out", (dir_ / "out").string()},
+                               true);
+  EXPECT_TRUE(r.rc == 0 || r.rc == 3) << r.output;
+  EXPECT_TRUE(contains(r.output, "weight schedule, solve 1/2: contact_slip 100")) << r.output;
+  EXPECT_TRUE(contains(r.output, "weight schedule, solve 2/2: contact_slip 1e+03")) << r.output;
+  std::ifstream in(dir_ / "out" / "result.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  const nlohmann::json& ws = j["solver"]["weight_schedule"];
+  ASSERT_EQ(ws.size(), 2u);
+  EXPECT_DOUBLE_EQ(ws[0]["weights"]["contact_slip"].get<double>(), 100.0);
+  EXPECT_DOUBLE_EQ(ws[1]["weights"]["contact_slip"].get<double>(), 1000.0);
+  EXPECT_EQ(ws[0]["iterations"].get<int>() + ws[1]["iterations"].get<int>(), j["solver"]["iterations"].get<int>());
+  EXPECT_EQ(j["solver"]["history"].size(), j["solver"]["iterations"].get<size_t>());
+}
+
 TEST_F(Cli, BatchMatchesSingleRuns) {
   // Solving tasks side by side must not change any of them: same objective as alone.
   const std::string a = write("a.yaml", short_task("a", (dir_ / "alone").string()));

@@ -9,9 +9,11 @@
 #include <fstream>
 #include <numbers>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "core/optim/weight_schedule.hpp"
 #include "io/input_error.hpp"
 #include "io/task_reader.hpp"
 
@@ -291,6 +293,25 @@ output:
   expect_at("output.render.camera", "camera: fixed");
 }
 
+// A weight schedule: one weight per solve, the first one also the objective's weight; objectives
+// without one keep their weight (core/optim/weight_schedule.hpp applies the stages).
+TEST_F(TaskReader, ReadsWeightSchedules) {
+  Task t = read_task(write("sched.yaml", std::string(kMinimal) +
+                                           "objectives:\n  - {type: torque, weight: 0.5}\n"
+                                           "  - {type: smoothness, schedule: [1.0e3, 1.0e4, 3.0e4]}\n"));
+  ASSERT_EQ(t.objectives.size(), 2u);
+  EXPECT_TRUE(t.objectives[0].schedule.empty());
+  EXPECT_EQ(t.objectives[1].schedule, (std::vector<double>{1e3, 1e4, 3e4}));
+  EXPECT_EQ(t.objectives[1].weight, 1e3);
+  EXPECT_EQ(weight_stages(t), 3);
+  set_weight_stage(t, 2);
+  EXPECT_EQ(t.objectives[1].weight, 3e4);
+  EXPECT_EQ(t.objectives[0].weight, 0.5);
+  EXPECT_THROW(set_weight_stage(t, 3), std::out_of_range);
+  t.objectives[1].schedule.clear();
+  EXPECT_EQ(weight_stages(t), 1) << "no schedule: one solve";
+}
+
 TEST_F(TaskReader, Defaults) {
   const std::string file = write("my-task.yaml", kMinimal);
   const Task t = read_task(file);
@@ -495,6 +516,16 @@ std::vector<ErrorCase> error_cases() {
        "objectives.0.ramp", "the start-up ramp (1.5 s) is longer than the horizon (1 s)"},
       {"RampOnATermWithoutTarget", minimal_with("objectives:\n  - {type: torque, ramp: 0.2}\n"), "ramp", 0,
        "objectives.0.ramp", "objective type 'torque' does not take the key 'ramp'"},
+      {"ScheduleAndWeight", minimal_with("objectives:\n  - {type: torque, weight: 1, schedule: [1, 2]}\n"), "[1, 2]", 0,
+       "objectives.0.schedule", "give either 'weight' or 'schedule' (the weights of successive solves), not both"},
+      {"EmptySchedule", minimal_with("objectives:\n  - {type: torque, schedule: []}\n"), "[]", 0, "objectives.0.schedule",
+       "expected at least one weight"},
+      {"NegativeScheduledWeight", minimal_with("objectives:\n  - {type: torque, schedule: [1, -2]}\n"), "-2", 0,
+       "objectives.0.schedule.1", "must be >= 0"},
+      {"SchedulesOfDifferentLengths",
+       minimal_with("objectives:\n  - {type: torque, schedule: [1, 2]}\n  - {type: smoothness, schedule: [1, 2, 3]}\n"),
+       "[1, 2, 3]", 0, "objectives.1.schedule",
+       "every schedule gives one weight per solve: this one has 3, an earlier one (line 7) 2"},
       {"NegativeWeight", minimal_with("objectives:\n  - {type: torque, weight: -1}\n"), "-1", 0,
        "objectives.0.weight", "must be >= 0"},
       {"WaypointOutsideHorizon",
