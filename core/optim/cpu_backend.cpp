@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "core/linalg/iterative_refinement.hpp"
+#include "core/util/parallel.hpp"
 
 namespace trajopt {
 
@@ -27,6 +28,7 @@ CpuBackend::CpuBackend(const TrajectoryProblem& problem) : p_(problem), C_(probl
 }
 
 PointValues CpuBackend::evaluate() {
+  const ThreadBudget budget(p_.threads);
   const auto t0 = Clock::now();
   evaluate_problem(p_, C_, eval_, true);
   assembled_gamma_ = -1.0;
@@ -35,6 +37,7 @@ PointValues CpuBackend::evaluate() {
 }
 
 StepInfo CpuBackend::compute_step(double gamma, double delta) {
+  const ThreadBudget budget(p_.threads);
   StepInfo info;
   auto t0 = Clock::now();
   if (assembled_gamma_ < 0.0) {
@@ -91,6 +94,7 @@ StepInfo CpuBackend::compute_step(double gamma, double delta) {
 }
 
 PointValues CpuBackend::trial(double alpha) {
+  const ThreadBudget budget(p_.threads);
   const auto t0 = Clock::now();
   evaluate_problem(p_, C_ + alpha * dC_, trial_eval_, false);
   timings_.line_search += since(t0);

@@ -2,10 +2,12 @@
 
 #include "core/dynamics/dynamics_residual.hpp"
 #include "core/kinematics/forward_kinematics.hpp"
+#include "core/util/parallel.hpp"
 
 namespace trajopt {
 
 Trajectory make_trajectory(const DynamicsModel& model, const Eigen::MatrixXd& X, int threads) {
+  const ThreadBudget budget(threads);
   const RobotModel& robot = *model.robot;
   const int F = static_cast<int>(X.cols()), n = robot.num_coords(), nr = robot.num_root();
   Trajectory tr;

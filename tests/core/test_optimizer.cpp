@@ -18,6 +18,7 @@
 #include "core/optim/solver_backend.hpp"
 #include "core/optim/sqp_solver.hpp"
 #include "core/optim/velocity_ramp.hpp"
+#include "core/util/parallel.hpp"
 #include "io/urdf_reader.hpp"
 #include "test_support.hpp"
 
@@ -338,6 +339,24 @@ TEST(VelocityRamp, VelocityTargetsFollowTheRamp) {
     com->evaluate(FrameContext{dm, Xs, kin, dyn, i}, r3, J3, false);
     EXPECT_LT(r3.cwiseAbs().maxCoeff(), 1e-9) << "com_velocity at t = " << t << " (a rigid translation moves the com alike)";
   }
+}
+
+// A task's thread budget bounds OpenMP (and so Eigen) on the calling thread while the guard
+// lives, nests, restores the previous count, and leaves it alone for 0 ("all cores").
+TEST(ThreadBudget, BoundsOpenMpOnTheCallingThreadAndRestoresIt) {
+  const int before = omp_get_max_threads();
+  {
+    const ThreadBudget one(1);
+    EXPECT_EQ(omp_get_max_threads(), 1);
+    {
+      const ThreadBudget three(3);
+      EXPECT_EQ(omp_get_max_threads(), 3);
+    }
+    EXPECT_EQ(omp_get_max_threads(), 1);
+    const ThreadBudget all(0);
+    EXPECT_EQ(omp_get_max_threads(), 1) << "0 leaves the count as it is";
+  }
+  EXPECT_EQ(omp_get_max_threads(), before);
 }
 
 // A backend scripted to fail its KKT solve on chosen calls, on f(c) = (c - 1)^2 / 2 (no
