@@ -6,6 +6,7 @@
 #include "core/dynamics/contact_force.hpp"
 #include "core/kinematics/so3.hpp"
 #include "core/optim/residual_term.hpp"
+#include "core/optim/smooth_excess.hpp"
 #include "core/optim/velocity_ramp.hpp"
 
 namespace trajopt {
@@ -57,12 +58,10 @@ class TorqueLimitTerm final : public ResidualTerm {
         if (derivatives) J.row(j).setZero();
         continue;
       }
-      const double eps = 0.05 * e, u = c.dyn.FD(nr_ + j, c.i);
-      r(j) = sw_ * eps * (softplus((u - e) / eps) - softplus((-u - e) / eps));
-      if (derivatives) {
-        const double du = sw_ * (logistic((u - e) / eps) + logistic((-u - e) / eps));
-        for (int s = 0; s < 3; ++s) J.block(j, s * n, 1, n) = du * c.dyn.jac(c.i, s).row(nr_ + j);
-      }
+      const SmoothExcess x = smooth_excess(c.dyn.FD(nr_ + j, c.i), e, 0.05 * e, sw_);
+      r(j) = x.value;
+      if (derivatives)
+        for (int s = 0; s < 3; ++s) J.block(j, s * n, 1, n) = x.slope * c.dyn.jac(c.i, s).row(nr_ + j);
     }
   }
 
@@ -104,7 +103,8 @@ class RootWrenchTerm final : public ResidualTerm {
 
 // Root velocity (p_i - p_{i-1})/dt against a target [m/s] (world frame, or the heading frame
 // turning at yaw_rate when one is given), and with a yaw rate the turning rate
-// omega_z = vee(R_i R_{i-1}^T)_z / dt [rad/s] against it as a fourth row.
+// omega_z = vee(R_i R_{i-1}^T)_z / dt [rad/s] against it as a fourth row; both targets scaled
+// by the start-up ramp s(t) (velocity_ramp.hpp).
 class RootVelocityTerm final : public ResidualTerm {
  public:
   RootVelocityTerm(double w, Vector3d v, bool has_rate, double rate, double yaw0, double ramp)
@@ -266,7 +266,8 @@ class UprightTerm final : public ResidualTerm {
 };
 
 // Heading: the root's x axis in the ground plane against (cos psi, sin psi) [-], with
-// psi = yaw + yaw_rate t (a turn) or the constant yaw.
+// psi = yaw + yaw_rate D(t) (a turn; D the start-up ramp's integral, velocity_ramp.hpp) or the
+// constant yaw.
 class HeadingTerm final : public ResidualTerm {
  public:
   HeadingTerm(double w, double yaw, bool has_rate, double rate, double ramp)

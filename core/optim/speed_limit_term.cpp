@@ -14,8 +14,8 @@
 #include <memory>
 #include <vector>
 
-#include "core/dynamics/contact_force.hpp"  // softplus, logistic
 #include "core/optim/residual_term.hpp"
+#include "core/optim/smooth_excess.hpp"
 
 namespace trajopt {
 
@@ -40,12 +40,11 @@ class SpeedLimitTerm final : public ResidualTerm {
         const double s = speed_[static_cast<size_t>(j)];
         if (!(s > 0.0)) continue;
         const int a = nr_ + j, row = part * na_ + j;
-        const double eps = 0.05 * s, v = (c.X(a, newer) - c.X(a, newer - 1)) / c.dt();
-        r(row) = sw_ * eps * (softplus((v - s) / eps) - softplus((-v - s) / eps));
+        const SmoothExcess x = smooth_excess((c.X(a, newer) - c.X(a, newer - 1)) / c.dt(), s, 0.05 * s, sw_);
+        r(row) = x.value;
         if (derivatives) {
-          const double dv = sw_ * (logistic((v - s) / eps) + logistic((-v - s) / eps)) / c.dt();
-          J(row, part * n + a) = dv;
-          J(row, (part + 1) * n + a) = -dv;
+          J(row, part * n + a) = x.slope / c.dt();
+          J(row, (part + 1) * n + a) = -x.slope / c.dt();
         }
       }
     }
