@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <limits>
 #include <atomic>
 #include <chrono>
 #include <csignal>
@@ -25,6 +26,8 @@
 #include "core/optim/continuation.hpp"
 #include "core/optim/problem_builder.hpp"
 #include "core/optim/sqp_solver.hpp"
+#include "core/optim/multiplier_update.hpp"
+#include "core/optim/problem_evaluation.hpp"
 #include "core/optim/weight_schedule.hpp"
 #include "core/trajectory/trajectory.hpp"
 #include "io/input_error.hpp"
@@ -84,6 +87,8 @@ int run_one(const std::string& path, const RunContext& rc) {
   if (!setup.task.solver.warm_start.empty())
     in.warm_start_frames = read_result_configurations(setup.task.solver.warm_start, setup.model).X;
   const int weight_solves = weight_stages(setup.task);
+  // Solves: one per weight of the schedule, then the multiplier rounds of augmented objectives.
+  const int solves = weight_solves + augmented_rounds(setup.task);
   set_weight_stage(setup.task, 0);
   auto problem = std::make_unique<TrajectoryProblem>(build_problem(in));
   BackendChoice choice = make_backend(requested, *problem, setup.task.name);
@@ -120,25 +125,48 @@ int run_one(const std::string& path, const RunContext& rc) {
   SqpResult res;
   BackendTimings tm;
   nlohmann::json stages_json = nlohmann::json::array();
-  for (int w = 0; w < weight_solves; ++w) {
+  // Multiplier rounds (multiplier_update.hpp): the last solve's result evaluated, the worst
+  // excess per objective after it and the one before, and the solve kept as the answer.
+  const bool augmenting = solves > weight_solves;
+  ProblemEvaluation at;
+  std::vector<double> excess_now, excess_before, excess_reference;
+  struct Kept {
+    int solve = -1;
+    double score = std::numeric_limits<double>::infinity();
+    Eigen::MatrixXd X;
+    std::vector<std::pair<std::string, double>> terms;
+    SqpResult final;
+  } kept;
+  int last_solve = 0;
+  for (int w = 0; w < solves; ++w) {
     if (w > 0) {
-      // The next solve of the weight schedule (weight_schedule.hpp): the same problem with the
-      // next weights, on a fresh backend of the same device, from the last solve's iterate. The
-      // contact smoothing is at its final value already, so no continuation on it.
+      // The next solve of the weight schedule (weight_schedule.hpp) or multiplier round
+      // (multiplier_update.hpp): the same problem with the next weights and residual offsets, on
+      // a fresh backend of the same device, from the last solve's iterate. The contact smoothing
+      // is at its final value already, so no continuation on it.
       in.warm_start_frames = problem->spline.evaluate(choice.backend->iterate());
       tm += choice.backend->timings();
-      set_weight_stage(setup.task, w);
+      if (w < weight_solves) set_weight_stage(setup.task, w);
+      if (augmenting) {
+        if (w > weight_solves) raise_stalled_weights(setup.task, excess_now, excess_before);
+        in.residual_offset = next_residual_offset(*problem, at, setup.task);
+      }
       auto next = std::make_unique<TrajectoryProblem>(build_problem(in));
       BackendChoice next_choice = make_backend(choice.device, *next, setup.task.name);
       choice = std::move(next_choice);  // the old backend goes before the problem it reads
       problem = std::move(next);
       co.stages = 1;
     }
-    if (weight_solves > 1) {
+    if (solves > 1) {
       std::string weights;
       for (const ObjectiveSpec& o : setup.task.objectives)
-        if (!o.schedule.empty()) weights += fmt::format("{}{} {:.3g}", weights.empty() ? "" : ", ", o.type, o.weight);
-      spdlog::info("{}weight schedule, solve {}/{}: {}", prefix, w + 1, weight_solves, weights);
+        if (!o.schedule.empty() || o.augmented)
+          weights += fmt::format("{}{} {:.3g}{}", weights.empty() ? "" : ", ", o.type, o.weight, o.augmented ? " (augmented)" : "");
+      if (w < weight_solves)
+        spdlog::info("{}weight schedule, solve {}/{}: {}", prefix, w + 1, solves, weights);
+      else
+        spdlog::info("{}multiplier round {}/{}, solve {}/{}: {}", prefix, w + 1 - weight_solves, solves - weight_solves, w + 1,
+                     solves, weights);
     }
     const ContinuationResult cr =
         solve_with_continuation(*problem, *choice.backend, so, co, cb, [&](int s, const ContactParams& cp) {
@@ -155,16 +183,51 @@ int run_one(const std::string& path, const RunContext& rc) {
     for (const SqpResult& st : cr.stages) res.history.insert(res.history.end(), st.history.begin(), st.history.end());
     nlohmann::json weights = nlohmann::json::object();
     for (const ObjectiveSpec& o : setup.task.objectives)
-      if (!o.schedule.empty()) weights[o.type] = o.weight;
-    stages_json.push_back({{"solve", w + 1}, {"weights", weights}, {"status", to_string(cr.final.status)},
-                           {"iterations", cr.total_iterations}, {"objective", 2.0 * cr.final.f}});
+      if (!o.schedule.empty() || o.augmented) weights[o.type] = o.weight;
+    stages_json.push_back({{"solve", w + 1}, {"weights", weights}, {"multipliers", in.residual_offset.size() > 0},
+                           {"status", to_string(cr.final.status)}, {"iterations", cr.total_iterations}, {"objective", 2.0 * cr.final.f}});
+    last_solve = w;
     if (cr.final.status == SqpStatus::Interrupted || cr.final.status == SqpStatus::Failed) break;
+    if (augmenting) {
+      // This solve's multipliers and excess (one CPU evaluation a solve, on either device).
+      evaluate_problem(*problem, choice.backend->iterate(), at, false);
+      excess_before = std::move(excess_now);
+      excess_now = augmented_excess(*problem, at, setup.task);
+      std::string worst;
+      for (size_t k = 0; k < excess_now.size(); ++k)
+        if (excess_now[k] >= 0.0) {
+          worst += fmt::format("{}{} {:.3g}", worst.empty() ? "" : ", ", setup.task.objectives[k].type, excess_now[k]);
+          stages_json.back()["excess"][setup.task.objectives[k].type] = excess_now[k];
+        }
+      spdlog::info("{}worst excess after solve {}: {}", prefix, w + 1, worst);
+      if (w + 1 >= weight_solves) {  // the schedule's last solve and every round are candidates
+        if (excess_reference.empty()) excess_reference = excess_now;
+        const double score = excess_score(excess_now, excess_reference);
+        if (cr.final.c_inf <= so.tol_constraint * so.body_weight && score < kept.score)
+          kept = {w, score, problem->spline.evaluate(choice.backend->iterate()), choice.backend->term_values(), cr.final};
+        if (excess_settled(excess_now)) {
+          spdlog::info("{}every augmented excess below {:g}: no more rounds", prefix, kExcessTolerance);
+          break;
+        }
+      }
+    }
   }
   tm += choice.backend->timings();
   SolverBackend& backend = *choice.backend;
   if (tty) std::cerr << "\r\033[K";
 
-  const Trajectory traj = make_trajectory(problem->dynamics, problem->spline.evaluate(backend.iterate()), problem->threads);
+  // A later multiplier round can end worse than an earlier one (the limits fought over from
+  // round to round): the answer is the feasible solve with the lowest excess score.
+  const bool keep_earlier = kept.solve >= 0 && kept.solve != last_solve && res.status != SqpStatus::Interrupted;
+  if (keep_earlier) {
+    spdlog::info("{}keeping solve {} of {}: its limits are met best (multiplier rounds)", prefix, kept.solve + 1, last_solve + 1);
+    res.status = kept.final.status;
+    res.message = kept.final.message;
+    res.f = kept.final.f;
+    res.c_inf = kept.final.c_inf;
+  }
+  const Trajectory traj = make_trajectory(problem->dynamics, keep_earlier ? kept.X : problem->spline.evaluate(backend.iterate()),
+                                          problem->threads);
   nlohmann::json info{{"backend", backend.name()},
                       {"device", choice.device_name},
                       {"status", to_string(res.status)},
@@ -180,8 +243,9 @@ int run_one(const std::string& path, const RunContext& rc) {
                       {"seed", setup.task.solver.seed},
                       {"initial_noise", setup.task.solver.initial_noise},
                       {"history", history_json(res)}};
-  if (weight_solves > 1) info["weight_schedule"] = stages_json;
-  for (const auto& [name, value] : backend.term_values()) info["terms"][name] = 2.0 * value;
+  if (solves > 1) info["weight_schedule"] = stages_json;
+  if (augmenting) info["kept_solve"] = (keep_earlier ? kept.solve : last_solve) + 1;
+  for (const auto& [name, value] : keep_earlier ? kept.terms : backend.term_values()) info["terms"][name] = 2.0 * value;
   info["validity"] = validity_report_json(setup, traj);  // docs/report.md
   const std::string dir = rc.out.empty() ? setup.task.output.directory : rc.out;
   write_result(dir, setup, traj, info, setup.task.output.csv, setup.task.output.json);

@@ -30,4 +30,9 @@ objectives:
   - {type: heading, weight: 10, yaw: 0}
   - {type: smoothness, weight: 1.0e-5}
   - {type: root_wrench, weight: 10}                       # every frame in balance, not only on average (docs/results.md)
-  - {type: torque_limit, weight: 10}                      # stay within the URDF effort limits
+  # The limits as constraints (docs/optimizer.md, "Weight schedules", "Augmented objectives"):
+  # weights raised over four solves, then multiplier rounds until the torque and joint-limit
+  # excess is gone; slip alone by its schedule.
+  - {type: torque_limit, schedule: [10, 100, 1.0e3, 1.0e4], augmented: true}
+  - {type: joint_limit, schedule: [10, 100, 1.0e3, 1.0e4], augmented: true}
+  - {type: contact_slip, schedule: [1.0e4, 1.0e5, 1.0e6, 1.0e7]}

@@ -17,6 +17,7 @@
 #include <system_error>
 #include <utility>
 
+#include "core/optim/multiplier_update.hpp"  // augmentable
 #include "io/input_error.hpp"
 #include "io/render/render_options.hpp"
 
@@ -587,7 +588,7 @@ ObjectiveSpec read_objective(const Reader& r, const Entry& e, const Task& task) 
     for (const auto& k : kinds) names.push_back(k.first);
     r.fail_value(type_e, fmt::format("unknown objective type '{}'; known types: {}", type, join_names(names)));
   }
-  Keys allowed = {"type", "weight", "schedule"};
+  Keys allowed = {"type", "weight", "schedule", "augmented"};
   allowed.insert(allowed.end(), kind->second.begin(), kind->second.end());
   const Map m(r, e, allowed, fmt::format("objective type '{}'", type));
 
@@ -606,6 +607,12 @@ ObjectiveSpec read_objective(const Reader& r, const Entry& e, const Task& task) 
       if (!earlier.schedule.empty() && earlier.schedule.size() != o.schedule.size())
         r.fail_value(*x, fmt::format("every schedule gives one weight per solve: this one has {}, an earlier one (line {}) {}",
                                      o.schedule.size(), earlier.where.line, earlier.schedule.size()));
+  }
+  if (const Entry* x = m.find("augmented")) {
+    o.augmented = r.boolean(*x);
+    if (o.augmented && !augmentable(type))
+      r.fail_value(*x, fmt::format("only the limit objectives (torque_limit, joint_limit, speed_limit) may be augmented, not '{}'"
+                                   " (core/optim/multiplier_update.hpp says why)", type));
   }
   if (const Entry* x = m.find("ramp")) {
     o.ramp = non_negative(r, *x);
@@ -662,7 +669,7 @@ ObjectiveSpec read_objective(const Reader& r, const Entry& e, const Task& task) 
 SolverSpec read_solver(const Reader& r, const Entry& e) {
   const Map m(r, e,
               {"max_iterations", "tol_constraint", "tol_stationarity", "tol_relative_decrease", "initial_damping",
-               "device", "threads", "warm_start", "seed", "initial_noise", "continuation_stages",
+               "device", "threads", "warm_start", "seed", "initial_noise", "continuation_stages", "augmented_rounds",
                "continuation_factor", "dynamics_constraint", "initial_guess", "step_length"});
   SolverSpec s;
   if (const Entry* x = m.find("max_iterations")) s.max_iterations = int_at_least(r, *x, 0);
@@ -690,6 +697,7 @@ SolverSpec read_solver(const Reader& r, const Entry& e) {
     s.initial_noise_given = true;
   }
   if (const Entry* x = m.find("continuation_stages")) s.continuation_stages = int_at_least(r, *x, 1);
+  if (const Entry* x = m.find("augmented_rounds")) s.augmented_rounds = int_at_least(r, *x, 0);
   if (const Entry* x = m.find("continuation_factor")) {
     s.continuation_factor = non_negative(r, *x);
     if (s.continuation_factor < 1.0) r.fail_value(*x, "the continuation factor must be at least 1");

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <random>
 #include <stdexcept>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -55,7 +56,8 @@ TrajectoryProblem build_problem(const ProblemInputs& in) {
   double guess_yaw_rate = 0.0;  // [rad/s]
   double guess_ramp = 0.0;      // [s] the target's start-up ramp (velocity_ramp.hpp)
   std::vector<std::pair<double, Eigen::Vector3d>> root_waypoints;  // (time [s], root position [m])
-  for (const ObjectiveSpec& o : task.objectives) {
+  for (size_t oi = 0; oi < task.objectives.size(); ++oi) {
+    const ObjectiveSpec& o = task.objectives[oi];
     const double w = o.weight;
     if (o.type == "torque") {
       p.terms.push_back(make_torque_term(w, robot));
@@ -113,6 +115,12 @@ TrajectoryProblem build_problem(const ProblemInputs& in) {
     } else {
       throw std::invalid_argument("unknown objective type '" + o.type + "'");
     }
+    p.term_objective.resize(p.terms.size(), static_cast<int>(oi));  // an objective gives at most one term
+  }
+  if (in.residual_offset.size() > 0) {
+    if (in.residual_offset.rows() != p.residual_rows() || in.residual_offset.cols() != F)
+      throw std::invalid_argument("residual offset: expected " + std::to_string(p.residual_rows()) + " x " + std::to_string(F));
+    p.residual_offset = in.residual_offset;
   }
 
   // Initial guess: the start pose at every control point, the root translated along the target

@@ -17,6 +17,7 @@ struct ProblemInputs {
   Eigen::VectorXd x_initial;
   std::optional<Eigen::VectorXd> x_final;
   std::optional<Eigen::MatrixXd> warm_start_frames;  // n x F' frames of an earlier result
+  Eigen::MatrixXd residual_offset;      // m x F shifts of the residuals (multiplier_update.hpp); empty: none
 };
 
 TrajectoryProblem build_problem(const ProblemInputs& in);

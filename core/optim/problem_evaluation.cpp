@@ -14,6 +14,7 @@ void evaluate_problem(const TrajectoryProblem& p, const Eigen::MatrixXd& C, Prob
   out.r.setZero(m, F);
   if (derivatives) out.Jr.assign(static_cast<size_t>(F) * static_cast<size_t>(m) * 3 * static_cast<size_t>(n), 0.0);
   const int T = static_cast<int>(p.terms.size());
+  const bool shifted = p.residual_offset.size() > 0;
   std::vector<double> tv(static_cast<size_t>(F) * static_cast<size_t>(T), 0.0);
   parallel_for(F - 2, p.threads, [&](int f) {
     const int i = f + 2;
@@ -32,6 +33,7 @@ void evaluate_problem(const TrajectoryProblem& p, const Eigen::MatrixXd& C, Prob
         scratch.resize(rows, 3 * n);
         term.evaluate(ctx, r, scratch, false);
       }
+      if (shifted) r += p.residual_offset.col(i).segment(row, rows);
       tv[static_cast<size_t>(i) * static_cast<size_t>(T) + static_cast<size_t>(t)] = 0.5 * r.squaredNorm();
       row += rows;
     }

@@ -23,6 +23,10 @@ namespace trajopt {
 struct TrajectoryProblem {
   DynamicsModel dynamics;                 // robot, contacts, terrain, dt
   TermList terms;
+  std::vector<int> term_objective;        // per term: the index of the task objective it comes from
+  // m x F added to the residuals r_i before they are squared (the multipliers of augmented
+  // objectives, core/optim/multiplier_update.hpp); empty: none. Jacobians are unchanged.
+  Eigen::MatrixXd residual_offset;
   CubicBSpline spline{3, 1};
   Eigen::MatrixXd C0;                     // n x Z initial control points (boundary ones final)
   std::vector<char> fixed;                // per control point: pinned to its C0 value

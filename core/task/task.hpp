@@ -113,6 +113,9 @@ struct ObjectiveSpec {
   // Continuation on the weight (core/optim/weight_schedule.hpp): the weights of successive
   // solves, each warm-started from the one before; empty: `weight` throughout. Key `schedule`.
   std::vector<double> schedule;
+  // Method of multipliers (core/optim/multiplier_update.hpp): the term's residual is driven to
+  // zero by shifting it between solves instead of by raising its weight. Key `augmented`.
+  bool augmented = false;
   Eigen::Vector3d velocity = Eigen::Vector3d::Zero();  // root_velocity/com_velocity target [m/s]
   double yaw_rate = 0.0;                   // root_velocity target turning rate [rad/s]
   bool has_yaw_rate = false;
@@ -148,6 +151,10 @@ struct SolverSpec {
   // contact smoothing eps and friction smoothing eta multiplied by factor^(S-1-s), each stage
   // warm-started from the last, so the final stage uses the task's own values.
   int continuation_stages = 3;
+  // Solves after the weight schedule's last, each with the multipliers of the augmented
+  // objectives updated from the one before (core/optim/multiplier_update.hpp); only when an
+  // objective is augmented; they end early once the excess is gone (kExcessTolerance).
+  int augmented_rounds = 8;
   double continuation_factor = 2.5;
   ConstraintForm dynamics_constraint = ConstraintForm::PerFrame;  // per_frame or galerkin
   // Initial guess: Pose carries the start pose along the root's path (the feet skate with it);

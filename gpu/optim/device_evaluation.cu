@@ -5,6 +5,7 @@
 #include <cub/block/block_reduce.cuh>
 #include <memory>
 #include <stdexcept>
+#include <vector>
 
 #include "gpu/model/device_model.hpp"
 #include "gpu/optim/device_spline.hpp"
@@ -95,6 +96,8 @@ struct DeviceEvaluation::Impl {
   DeviceBuffer<DeviceModelView> model_view;
   const ContactParams* contact = nullptr;
   double* host_scalars = nullptr;  // pinned, 3 + T
+  DeviceBuffer<double> offset;  // m x F residual offset (multipliers), when shifted
+  bool shifted = false;
   bool have_X = false;
   double f = 0.0, c_inf = 0.0, c_l1 = 0.0;
   std::vector<double> term_values;
@@ -144,6 +147,12 @@ struct DeviceEvaluation::Impl {
       }
       lo[static_cast<size_t>(j)] = a;
       hi[static_cast<size_t>(j)] = a == F ? F : b;
+    }
+    if (p.residual_offset.size() > 0) {
+      if (p.residual_offset.rows() != m || p.residual_offset.cols() != F)
+        throw std::invalid_argument("device evaluation: the residual offset is not m x F");
+      upload(offset, std::vector<double>(p.residual_offset.data(), p.residual_offset.data() + p.residual_offset.size()));
+      shifted = true;
     }
     upload(galerkin_lo, lo);
     upload(galerkin_hi, hi);
@@ -199,6 +208,7 @@ struct DeviceEvaluation::Impl {
     a.r = r.data();
     a.Jr = Jr.data();
     a.term_values = tv.data();
+    a.offset = shifted ? offset.data() : nullptr;
     a.derivatives = derivatives;
     launch_frame_residuals(a, s);
     if (nc > 0 && per_frame) {

@@ -47,13 +47,16 @@ __global__ void __launch_bounds__(kFrameThreads) frame_residuals_kernel(FrameKer
   __syncthreads();
   frame_values(c, ts, rt, m, scratch, rs, tid, nt);
   __syncthreads();
-  for (int row = tid; row < m; row += nt) a.r[static_cast<size_t>(i) * m + row] = rs[row];
+  // The offset (multipliers, core/optim/multiplier_update.hpp) shifts the written residual only:
+  // rs stays the term's own value, which the Jacobian phase may read.
+  const double* off = a.offset ? a.offset + static_cast<size_t>(i) * m : nullptr;
+  for (int row = tid; row < m; row += nt) a.r[static_cast<size_t>(i) * m + row] = rs[row] + (off ? off[row] : 0.0);
   // 1/2 |r_t|^2 per term: one warp per term, lanes over its rows, then a shuffle tree.
   const int warp = tid / 32, lane = tid % 32, warps = nt / 32;
   for (int t = warp; t < T; t += warps) {
     double acc = 0.0;
     for (int k = lane; k < ts[t].rows; k += 32) {
-      const double x = rs[ts[t].row0 + k];
+      const double x = rs[ts[t].row0 + k] + (off ? off[ts[t].row0 + k] : 0.0);
       acc += x * x;
     }
     for (int off = 16; off > 0; off >>= 1) acc += __shfl_down_sync(0xffffffffu, acc, off);

@@ -526,6 +526,7 @@ struct FrameKernelArgs {
   int num_tasks = 0;
   int m = 0, scratch = 0, frames = 0;
   double* r = nullptr;                // m x F
+  const double* offset = nullptr;     // m x F added to r (TrajectoryProblem::residual_offset); nullptr: none
   double* Jr = nullptr;               // [i m 3n + col m + row], written when derivatives
   double* term_values = nullptr;      // [i T + t] 1/2 |r_t,i|^2
   bool derivatives = false;

@@ -400,6 +400,23 @@ TEST(DeviceEvaluation, ContactSlipFollowsTheProblemsContactSmoothing) {
   expect_device_matches(*c, de);
 }
 
+// The residual offset of augmented objectives (core/optim/multiplier_update.hpp) shifts the
+// device's residuals and term values as the CPU's, and leaves the Jacobians alone.
+TEST(DeviceEvaluation, ResidualOffsetShiftsTheResidualsAsOnTheCpu) {
+  std::string why;
+  if (gpu::list_devices(&why).empty()) GTEST_SKIP() << "no CUDA device: " << why;
+  const auto c = make_case(testing::source_dir() + "/tests/data/all_terms.yaml");
+  const int m = c->cpu.m, F = c->problem.num_frames();
+  std::mt19937 rng(13);
+  std::normal_distribution<double> g(0.0, 1.0);
+  c->problem.residual_offset.resize(m, F);
+  for (Eigen::Index k = 0; k < c->problem.residual_offset.size(); ++k) c->problem.residual_offset.data()[k] = g(rng);
+  c->problem.residual_offset.leftCols(2).setZero();  // frames 0 and 1 have no residual
+  evaluate_problem(c->problem, c->C, c->cpu, true);
+  gpu::DeviceEvaluation de(c->problem);
+  expect_device_matches(*c, de);
+}
+
 TEST(DeviceEvaluation, EvaluateBeforeSplineIsAnError) {
   std::string why;
   if (gpu::list_devices(&why).empty()) GTEST_SKIP() << "no CUDA device: " << why;

@@ -343,6 +343,33 @@ TEST_F(Cli, WeightScheduleSolvesOncePerWeightFromTheLastMotion) {
   EXPECT_EQ(j["solver"]["history"].size(), j["solver"]["iterations"].get<size_t>());
 }
 
+// An augmented limit objective adds solver.augmented_rounds solves, each from the last one's
+// motion with its multipliers: the log names the rounds and each solve's worst excess, and
+// result.json lists the solves, the rounds marked.
+TEST_F(Cli, AugmentedObjectiveAddsMultiplierRounds) {
+  const std::string task = kSource + "/configs/spider_walk.yaml";
+  const Result r = run_trajopt({"run", task, "--set", "horizon.duration=0.3", "--set", "solver.max_iterations=40", "--set",
+                                "solver.continuation_stages=1", "--set", "solver.threads=1", "--set", "solver.augmented_rounds=2",
+                                "--set", "objectives.8={type: nominal_pose, weight: 1000, joints: {FL_knee: 3.2}}", "--set",
+                                "objectives.9={type: joint_limit, weight: 10, augmented: true}", "--out", (dir_ / "out").string()},
+                               true);
+  EXPECT_TRUE(r.rc == 0 || r.rc == 3) << r.output;
+  EXPECT_TRUE(contains(r.output, "weight schedule, solve 1/3: joint_limit 10 (augmented)")) << r.output;
+  EXPECT_TRUE(contains(r.output, "worst excess after solve 1: joint_limit ")) << r.output;
+  EXPECT_TRUE(contains(r.output, "multiplier round 2/2, solve 3/3")) << r.output;
+  std::ifstream in(dir_ / "out" / "result.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  const nlohmann::json& ws = j["solver"]["weight_schedule"];
+  ASSERT_EQ(ws.size(), 3u);
+  EXPECT_FALSE(ws[0]["multipliers"].get<bool>());
+  EXPECT_TRUE(ws[1]["multipliers"].get<bool>());
+  EXPECT_TRUE(ws[2]["multipliers"].get<bool>());
+  EXPECT_GE(ws[2]["weights"]["joint_limit"].get<double>(), 10.0);
+  int iterations = 0;
+  for (const auto& s : ws) iterations += s["iterations"].get<int>();
+  EXPECT_EQ(iterations, j["solver"]["iterations"].get<int>());
+}
+
 TEST_F(Cli, BatchMatchesSingleRuns) {
   // Solving tasks side by side must not change any of them: same objective as alone.
   const std::string a = write("a.yaml", short_task("a", (dir_ / "alone").string()));

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "core/optim/multiplier_update.hpp"
 #include "core/optim/weight_schedule.hpp"
 #include "io/input_error.hpp"
 #include "io/task_reader.hpp"
@@ -312,6 +313,23 @@ TEST_F(TaskReader, ReadsWeightSchedules) {
   EXPECT_EQ(weight_stages(t), 1) << "no schedule: one solve";
 }
 
+// An augmented limit objective (core/optim/multiplier_update.hpp) adds solver.augmented_rounds
+// solves after its schedule; without one there are none, whatever the rounds say.
+TEST_F(TaskReader, ReadsAugmentedObjectives) {
+  Task t = read_task(write("aug.yaml", std::string(kMinimal) +
+                                         "solver: {augmented_rounds: 2}\n"
+                                         "objectives:\n  - {type: torque_limit, weight: 10, augmented: true}\n"
+                                         "  - {type: joint_limit, schedule: [1, 10], augmented: false}\n"));
+  ASSERT_EQ(t.objectives.size(), 2u);
+  EXPECT_TRUE(t.objectives[0].augmented);
+  EXPECT_FALSE(t.objectives[1].augmented);
+  EXPECT_EQ(t.solver.augmented_rounds, 2);
+  EXPECT_EQ(augmented_rounds(t), 2);
+  t.objectives[0].augmented = false;
+  EXPECT_EQ(augmented_rounds(t), 0);
+  EXPECT_EQ(Task().solver.augmented_rounds, 8) << "the default";
+}
+
 TEST_F(TaskReader, Defaults) {
   const std::string file = write("my-task.yaml", kMinimal);
   const Task t = read_task(file);
@@ -526,6 +544,11 @@ std::vector<ErrorCase> error_cases() {
        minimal_with("objectives:\n  - {type: torque, schedule: [1, 2]}\n  - {type: smoothness, schedule: [1, 2, 3]}\n"),
        "[1, 2, 3]", 0, "objectives.1.schedule",
        "every schedule gives one weight per solve: this one has 3, an earlier one (line 7) 2"},
+      {"AugmentedSlip", minimal_with("objectives:\n  - {type: contact_slip, weight: 1, augmented: true}\n"), "true", 0,
+       "objectives.0.augmented",
+       "only the limit objectives (torque_limit, joint_limit, speed_limit) may be augmented, not 'contact_slip'"},
+      {"NegativeAugmentedRounds", minimal_with("solver: {augmented_rounds: -1}\n"), "-1", 0, "solver.augmented_rounds",
+       "must be an integer >= 0, got '-1'"},
       {"NegativeWeight", minimal_with("objectives:\n  - {type: torque, weight: -1}\n"), "-1", 0,
        "objectives.0.weight", "must be >= 0"},
       {"WaypointOutsideHorizon",
