@@ -8,12 +8,12 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <limits>
 #include <atomic>
 #include <chrono>
 #include <csignal>
 #include <filesystem>
 #include <iostream>
+#include <limits>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <thread>
@@ -24,10 +24,10 @@
 #include "apps/exit_codes.hpp"
 #include "apps/problem_summary.hpp"
 #include "core/optim/continuation.hpp"
-#include "core/optim/problem_builder.hpp"
-#include "core/optim/sqp_solver.hpp"
 #include "core/optim/multiplier_update.hpp"
+#include "core/optim/problem_builder.hpp"
 #include "core/optim/problem_evaluation.hpp"
+#include "core/optim/sqp_solver.hpp"
 #include "core/optim/weight_schedule.hpp"
 #include "core/trajectory/trajectory.hpp"
 #include "io/input_error.hpp"

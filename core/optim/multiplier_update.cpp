@@ -40,11 +40,11 @@ std::vector<double> augmented_excess(const TrajectoryProblem& p, const ProblemEv
   check_sizes(p, e);
   std::vector<double> excess(task.objectives.size(), -1.0);
   const bool shifted = p.residual_offset.size() > 0;
+  const int F = p.num_frames();
+  if (F <= 2) return excess;  // frames 0 and 1 have no residual
   for_augmented_terms(p, task, [&](size_t t, int row, int rows, size_t oi) {
     const double w = p.terms[t]->spec().weight;
     if (!(w > 0.0)) return;
-    const int F = p.num_frames();
-    if (F <= 2) return;
     Eigen::MatrixXd g = e.r.block(row, 2, rows, F - 2);  // frames 0 and 1 have no residual (nor offset)
     if (shifted) g -= p.residual_offset.block(row, 2, rows, F - 2);
     excess[oi] = g.cwiseAbs().maxCoeff() / std::sqrt(w);

@@ -151,7 +151,9 @@ struct DeviceEvaluation::Impl {
     if (p.residual_offset.size() > 0) {
       if (p.residual_offset.rows() != m || p.residual_offset.cols() != F)
         throw std::invalid_argument("device evaluation: the residual offset is not m x F");
-      upload(offset, std::vector<double>(p.residual_offset.data(), p.residual_offset.data() + p.residual_offset.size()));
+      const auto cells = static_cast<size_t>(p.residual_offset.size());
+      offset.resize(cells);
+      offset.upload(p.residual_offset.data(), cells);
       shifted = true;
     }
     upload(galerkin_lo, lo);
