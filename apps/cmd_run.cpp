@@ -23,11 +23,8 @@
 #include "apps/device_choice.hpp"
 #include "apps/exit_codes.hpp"
 #include "apps/problem_summary.hpp"
-#include "core/optim/continuation.hpp"
 #include "core/optim/multiplier_update.hpp"
-#include "core/optim/problem_builder.hpp"
-#include "core/optim/problem_evaluation.hpp"
-#include "core/optim/sqp_solver.hpp"
+#include "core/optim/solve_sequence.hpp"
 #include "core/optim/weight_schedule.hpp"
 #include "core/trajectory/trajectory.hpp"
 #include "io/input_error.hpp"
@@ -86,12 +83,16 @@ int run_one(const std::string& path, const RunContext& rc) {
   ProblemInputs in = setup.problem_inputs();
   if (!setup.task.solver.warm_start.empty())
     in.warm_start_frames = read_result_configurations(setup.task.solver.warm_start, setup.model).X;
-  const int weight_solves = weight_stages(setup.task);
-  // Solves: one per weight of the schedule, then the multiplier rounds of augmented objectives.
-  const int solves = weight_solves + augmented_rounds(setup.task);
-  set_weight_stage(setup.task, 0);
-  auto problem = std::make_unique<TrajectoryProblem>(build_problem(in));
-  BackendChoice choice = make_backend(requested, *problem, setup.task.name);
+  // Every solve's backend on the device the first one settled on (auto may fall back to the CPU).
+  Device device = requested;
+  std::string device_name, backend_name;
+  const BackendFactory factory = [&](const TrajectoryProblem& p) {
+    BackendChoice c = make_backend(device, p, setup.task.name);
+    device = c.device;
+    device_name = c.device_name;
+    backend_name = c.backend->name();
+    return std::move(c.backend);
+  };
 
   SqpOptions so;
   so.max_iterations = setup.task.solver.max_iterations;
@@ -99,7 +100,7 @@ int run_one(const std::string& path, const RunContext& rc) {
   so.tol_stationarity = setup.task.solver.tol_stationarity;
   so.tol_relative_decrease = setup.task.solver.tol_relative_decrease;
   so.initial_damping = setup.task.solver.initial_damping;
-  so.body_weight = problem->body_weight();
+  const double body_weight = trajopt::body_weight(setup.model);
 
   const bool tty = !rc.batch && isatty(STDERR_FILENO) != 0 && spdlog::get_level() <= spdlog::level::info;
   SqpCallbacks cb;
@@ -107,7 +108,7 @@ int run_one(const std::string& path, const RunContext& rc) {
   cb.on_iteration = [&](const IterationRecord& it) {
     if (tty) std::cerr << "\r\033[K";
     spdlog::info("{}iter {:4d}  objective {:.6e}  |C| {:.3e} ({:.2e} mg)  step {:.2e}  alpha {:.3f}  damping {:.1e}  ratio {:+.2f}  {:.2f} s",
-                 prefix, it.iteration, 2.0 * it.f, it.c_inf, it.c_inf / so.body_weight, it.step_inf, it.alpha, it.damping,
+                 prefix, it.iteration, 2.0 * it.f, it.c_inf, it.c_inf / body_weight, it.step_inf, it.alpha, it.damping,
                  it.ratio, it.seconds);
     if (tty) {
       const int width = 30, done = width * it.iteration / std::max(1, so.max_iterations);
@@ -115,137 +116,73 @@ int run_one(const std::string& path, const RunContext& rc) {
                 << "] " << it.iteration << "/" << so.max_iterations << std::flush;
     }
   };
-  spdlog::info("solving '{}' on the {} backend ({})", setup.task.name, choice.backend->name(),
-               choice.device == Device::Cuda ? choice.device_name
-               : setup.task.solver.threads > 0 ? std::to_string(setup.task.solver.threads) + " threads"
-                                               : std::string("all threads"));
+  SolveSequenceEvents ev;
+  ev.on_solve_start = [&](const SolveSummary& s, int solves, int weight_solves) {
+    if (s.index == 0)
+      spdlog::info("solving '{}' on the {} backend ({})", setup.task.name, backend_name,
+                   device == Device::Cuda ? device_name
+                   : setup.task.solver.threads > 0 ? std::to_string(setup.task.solver.threads) + " threads"
+                                                   : std::string("all threads"));
+    if (solves == 1) return;
+    std::string weights;
+    for (size_t k = 0; k < s.weights.size(); ++k)
+      weights += fmt::format("{}{} {:.3g}{}", k ? ", " : "", s.weights[k].first, s.weights[k].second,
+                             s.augmented[k] ? " (augmented)" : "");
+    if (!s.round)
+      spdlog::info("{}weight schedule, solve {}/{}: {}", prefix, s.index + 1, solves, weights);
+    else
+      spdlog::info("{}multiplier round {}/{}, solve {}/{}: {}", prefix, s.index + 1 - weight_solves, solves - weight_solves,
+                   s.index + 1, solves, weights);
+  };
+  ev.on_stage = [&](int s, int stages, const ContactParams& cp) {
+    spdlog::info("{}stage {}/{}: contact smoothing {:.2g} m, friction smoothing {:.2g} m/s", prefix, s + 1, stages,
+                 cp.smoothing, cp.friction_smoothing);
+  };
+  ev.on_solve_end = [&](const SolveSummary& s) {
+    if (s.excess.empty()) return;
+    std::string worst;
+    for (const auto& [type, value] : s.excess) worst += fmt::format("{}{} {:.3g}", worst.empty() ? "" : ", ", type, value);
+    spdlog::info("{}worst excess after solve {}: {}", prefix, s.index + 1, worst);
+  };
+  ev.on_settled = [&] { spdlog::info("{}every augmented excess below {:g}: no more rounds", prefix, kExcessTolerance); };
+  ev.on_keep_earlier = [&](int kept, int last) {
+    spdlog::info("{}keeping solve {} of {}: its limits are met best (multiplier rounds)", prefix, kept + 1, last + 1);
+  };
   ContinuationOptions co;
   co.stages = setup.task.solver.continuation_stages;
   co.factor = setup.task.solver.continuation_factor;
-  SqpResult res;
-  BackendTimings tm;
-  nlohmann::json stages_json = nlohmann::json::array();
-  // Multiplier rounds (multiplier_update.hpp): the last solve's result evaluated, the worst
-  // excess per objective after it and the one before, and the solve kept as the answer.
-  const bool augmenting = solves > weight_solves;
-  ProblemEvaluation at;
-  std::vector<double> excess_now, excess_before, excess_reference;
-  struct Kept {
-    int solve = -1;
-    double score = std::numeric_limits<double>::infinity();
-    Eigen::MatrixXd X;
-    std::vector<std::pair<std::string, double>> terms;
-    SqpResult final;
-  } kept;
-  int last_solve = 0;
-  for (int w = 0; w < solves; ++w) {
-    if (w > 0) {
-      // The next solve of the weight schedule (weight_schedule.hpp) or multiplier round
-      // (multiplier_update.hpp): the same problem with the next weights and residual offsets, on
-      // a fresh backend of the same device, from the last solve's iterate. The contact smoothing
-      // is at its final value already, so no continuation on it.
-      in.warm_start_frames = problem->spline.evaluate(choice.backend->iterate());
-      tm += choice.backend->timings();
-      if (w < weight_solves) set_weight_stage(setup.task, w);
-      if (augmenting) {
-        if (w > weight_solves) raise_stalled_weights(setup.task, excess_now, excess_before);
-        in.residual_offset = next_residual_offset(*problem, at, setup.task);
-      }
-      auto next = std::make_unique<TrajectoryProblem>(build_problem(in));
-      BackendChoice next_choice = make_backend(choice.device, *next, setup.task.name);
-      choice = std::move(next_choice);  // the old backend goes before the problem it reads
-      problem = std::move(next);
-      co.stages = 1;
-    }
-    if (solves > 1) {
-      std::string weights;
-      for (const ObjectiveSpec& o : setup.task.objectives)
-        if (!o.schedule.empty() || o.augmented)
-          weights += fmt::format("{}{} {:.3g}{}", weights.empty() ? "" : ", ", o.type, o.weight, o.augmented ? " (augmented)" : "");
-      if (w < weight_solves)
-        spdlog::info("{}weight schedule, solve {}/{}: {}", prefix, w + 1, solves, weights);
-      else
-        spdlog::info("{}multiplier round {}/{}, solve {}/{}: {}", prefix, w + 1 - weight_solves, solves - weight_solves, w + 1,
-                     solves, weights);
-    }
-    const ContinuationResult cr =
-        solve_with_continuation(*problem, *choice.backend, so, co, cb, [&](int s, const ContactParams& cp) {
-          spdlog::info("{}stage {}/{}: contact smoothing {:.2g} m, friction smoothing {:.2g} m/s", prefix, s + 1, co.stages,
-                       cp.smoothing, cp.friction_smoothing);
-        });
-    const int before = res.iterations;
-    const double seconds = res.seconds;
-    std::vector<IterationRecord> history = std::move(res.history);
-    res = cr.final;
-    res.iterations = before + cr.total_iterations;
-    res.seconds = seconds + cr.seconds;
-    res.history = std::move(history);  // the whole convergence history, stage after stage
-    for (const SqpResult& st : cr.stages) res.history.insert(res.history.end(), st.history.begin(), st.history.end());
-    nlohmann::json weights = nlohmann::json::object();
-    for (const ObjectiveSpec& o : setup.task.objectives)
-      if (!o.schedule.empty() || o.augmented) weights[o.type] = o.weight;
-    stages_json.push_back({{"solve", w + 1}, {"weights", weights}, {"multipliers", in.residual_offset.size() > 0},
-                           {"status", to_string(cr.final.status)}, {"iterations", cr.total_iterations}, {"objective", 2.0 * cr.final.f}});
-    last_solve = w;
-    if (cr.final.status == SqpStatus::Interrupted || cr.final.status == SqpStatus::Failed) break;
-    if (augmenting) {
-      // This solve's multipliers and excess (one CPU evaluation a solve, on either device).
-      evaluate_problem(*problem, choice.backend->iterate(), at, false);
-      excess_before = std::move(excess_now);
-      excess_now = augmented_excess(*problem, at, setup.task);
-      std::string worst;
-      for (size_t k = 0; k < excess_now.size(); ++k)
-        if (excess_now[k] >= 0.0) {
-          worst += fmt::format("{}{} {:.3g}", worst.empty() ? "" : ", ", setup.task.objectives[k].type, excess_now[k]);
-          stages_json.back()["excess"][setup.task.objectives[k].type] = excess_now[k];
-        }
-      spdlog::info("{}worst excess after solve {}: {}", prefix, w + 1, worst);
-      if (w + 1 >= weight_solves) {  // the schedule's last solve and every round are candidates
-        if (excess_reference.empty()) excess_reference = excess_now;
-        const double score = excess_score(excess_now, excess_reference);
-        if (cr.final.c_inf <= so.tol_constraint * so.body_weight && score < kept.score)
-          kept = {w, score, problem->spline.evaluate(choice.backend->iterate()), choice.backend->term_values(), cr.final};
-        if (excess_settled(excess_now)) {
-          spdlog::info("{}every augmented excess below {:g}: no more rounds", prefix, kExcessTolerance);
-          break;
-        }
-      }
-    }
-  }
-  tm += choice.backend->timings();
-  SolverBackend& backend = *choice.backend;
+  const SolveSequenceResult seq = solve_sequence(setup.task, std::move(in), factory, so, co, cb, ev);
   if (tty) std::cerr << "\r\033[K";
-
-  // A later multiplier round can end worse than an earlier one (the limits fought over from
-  // round to round): the answer is the feasible solve with the lowest excess score.
-  const bool keep_earlier = kept.solve >= 0 && kept.solve != last_solve && res.status != SqpStatus::Interrupted;
-  if (keep_earlier) {
-    spdlog::info("{}keeping solve {} of {}: its limits are met best (multiplier rounds)", prefix, kept.solve + 1, last_solve + 1);
-    res.status = kept.final.status;
-    res.message = kept.final.message;
-    res.f = kept.final.f;
-    res.c_inf = kept.final.c_inf;
+  const SqpResult& res = seq.result;
+  const BackendTimings& tm = seq.timings;
+  const TrajectoryProblem& problem = *seq.problem;
+  const Trajectory traj = make_trajectory(problem.dynamics, seq.X, problem.threads);
+  nlohmann::json stages_json = nlohmann::json::array();
+  for (const SolveSummary& s : seq.solves) {
+    nlohmann::json weights = nlohmann::json::object();
+    for (const auto& [type, value] : s.weights) weights[type] = value;
+    stages_json.push_back({{"solve", s.index + 1}, {"weights", weights}, {"multipliers", s.multipliers},
+                           {"status", to_string(s.status)}, {"iterations", s.iterations}, {"objective", s.objective}});
+    for (const auto& [type, value] : s.excess) stages_json.back()["excess"][type] = value;
   }
-  const Trajectory traj = make_trajectory(problem->dynamics, keep_earlier ? kept.X : problem->spline.evaluate(backend.iterate()),
-                                          problem->threads);
-  nlohmann::json info{{"backend", backend.name()},
-                      {"device", choice.device_name},
+  nlohmann::json info{{"backend", seq.backend->name()},
+                      {"device", device_name},
                       {"status", to_string(res.status)},
                       {"message", res.message},
                       {"iterations", res.iterations},
                       {"objective", 2.0 * res.f},
                       {"constraint_inf", res.c_inf},
-                      {"constraint_inf_relative", res.c_inf / so.body_weight},
+                      {"constraint_inf_relative", res.c_inf / body_weight},
                       {"seconds", res.seconds},
                       {"timings", {{"evaluate", tm.evaluate}, {"assemble", tm.assemble}, {"solve", tm.solve}, {"factorize", tm.factorize},
                                    {"line_search", tm.line_search}, {"kkt_solves", tm.kkt_solves}, {"bcr_solves", tm.bcr_solves}}},
-                      {"control_points", problem->num_control_points()},
+                      {"control_points", problem.num_control_points()},
                       {"seed", setup.task.solver.seed},
                       {"initial_noise", setup.task.solver.initial_noise},
                       {"history", history_json(res)}};
-  if (solves > 1) info["weight_schedule"] = stages_json;
-  if (augmenting) info["kept_solve"] = (keep_earlier ? kept.solve : last_solve) + 1;
-  for (const auto& [name, value] : keep_earlier ? kept.terms : backend.term_values()) info["terms"][name] = 2.0 * value;
+  if (weight_stages(setup.task) + augmented_rounds(setup.task) > 1) info["weight_schedule"] = stages_json;
+  if (augmented_rounds(setup.task) > 0) info["kept_solve"] = seq.kept_solve + 1;
+  for (const auto& [name, value] : seq.terms) info["terms"][name] = 2.0 * value;
   info["validity"] = validity_report_json(setup, traj);  // docs/report.md
   const std::string dir = rc.out.empty() ? setup.task.output.directory : rc.out;
   write_result(dir, setup, traj, info, setup.task.output.csv, setup.task.output.json);
@@ -253,7 +190,7 @@ int run_one(const std::string& path, const RunContext& rc) {
   const double dx = traj.X.rows() >= 3 && setup.model.num_root() ? traj.X(0, traj.num_frames() - 1) - traj.X(0, 0) : 0.0;
   spdlog::info("{}: {} after {} iterations in {:.1f} s: {}; objective {:.4e}, |C| {:.2e} of the body weight, root moved {:.3f} m; wrote {}",
                setup.task.name, to_string(res.status), res.iterations, res.seconds, res.message, 2.0 * res.f,
-               res.c_inf / so.body_weight, dx, dir);
+               res.c_inf / body_weight, dx, dir);
   switch (res.status) {
     case SqpStatus::Converged: return exit_code::kSuccess;
     case SqpStatus::Interrupted: return exit_code::kInterrupted;

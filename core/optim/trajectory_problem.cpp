@@ -1,5 +1,7 @@
 #include "core/optim/trajectory_problem.hpp"
 
+#include <algorithm>
+
 namespace trajopt {
 
 int TrajectoryProblem::residual_rows() const {
@@ -8,8 +10,10 @@ int TrajectoryProblem::residual_rows() const {
   return m;
 }
 
-double TrajectoryProblem::body_weight() const {
-  return std::max(1e-9, dynamics.robot->total_mass() * std::max(dynamics.robot->gravity.norm(), 1.0));
+double body_weight(const RobotModel& robot) {
+  return std::max(1e-9, robot.total_mass() * std::max(robot.gravity.norm(), 1.0));
 }
+
+double TrajectoryProblem::body_weight() const { return trajopt::body_weight(*dynamics.robot); }
 
 }  // namespace trajopt

@@ -46,4 +46,7 @@ struct TrajectoryProblem {
   [[nodiscard]] double body_weight() const;          // m |g| [N], the scale of the constraints
 };
 
+// m |g| [N] of the robot (|g| at least 1 m/s^2, so a weightless model still has a scale).
+[[nodiscard]] double body_weight(const RobotModel& robot);
+
 }  // namespace trajopt
