@@ -66,6 +66,15 @@ constexpr double kSeedNoise = 0.01;
 
 std::mutex g_print;
 
+// How the log and result.json name objective k: its type, or where the task has two objectives of
+// that type, "type[k]" (k its index in the task's objectives, as `--set objectives.k=...` counts).
+std::string objective_key(const Task& task, int k) {
+  const std::string& type = task.objectives[static_cast<size_t>(k)].type;
+  const auto same = std::count_if(task.objectives.begin(), task.objectives.end(),
+                                  [&](const ObjectiveSpec& o) { return o.type == type; });
+  return same > 1 ? fmt::format("{}[{}]", type, k) : type;
+}
+
 int run_one(const std::string& path, const RunContext& rc) {
   TaskSetup setup = load_task_setup(path, rc.overrides, rc.package_path);
   if (rc.threads_per_task > 0 && setup.task.solver.threads == 0) setup.task.solver.threads = rc.threads_per_task;
@@ -125,9 +134,9 @@ int run_one(const std::string& path, const RunContext& rc) {
                                                    : std::string("all threads"));
     if (solves == 1) return;
     std::string weights;
-    for (size_t k = 0; k < s.weights.size(); ++k)
-      weights += fmt::format("{}{} {:.3g}{}", k ? ", " : "", s.weights[k].first, s.weights[k].second,
-                             s.augmented[k] ? " (augmented)" : "");
+    for (const ObjectiveValue& w : s.weights)
+      weights += fmt::format("{}{} {:.3g}{}", weights.empty() ? "" : ", ", objective_key(setup.task, w.objective), w.value,
+                             setup.task.objectives[static_cast<size_t>(w.objective)].augmented ? " (augmented)" : "");
     if (!s.round)
       spdlog::info("{}weight schedule, solve {}/{}: {}", prefix, s.index + 1, solves, weights);
     else
@@ -141,7 +150,8 @@ int run_one(const std::string& path, const RunContext& rc) {
   ev.on_solve_end = [&](const SolveSummary& s) {
     if (s.excess.empty()) return;
     std::string worst;
-    for (const auto& [type, value] : s.excess) worst += fmt::format("{}{} {:.3g}", worst.empty() ? "" : ", ", type, value);
+    for (const ObjectiveValue& e : s.excess)
+      worst += fmt::format("{}{} {:.3g}", worst.empty() ? "" : ", ", objective_key(setup.task, e.objective), e.value);
     spdlog::info("{}worst excess after solve {}: {}", prefix, s.index + 1, worst);
   };
   ev.on_settled = [&] { spdlog::info("{}every augmented excess below {:g}: no more rounds", prefix, kExcessTolerance); };
@@ -160,10 +170,10 @@ int run_one(const std::string& path, const RunContext& rc) {
   nlohmann::json stages_json = nlohmann::json::array();
   for (const SolveSummary& s : seq.solves) {
     nlohmann::json weights = nlohmann::json::object();
-    for (const auto& [type, value] : s.weights) weights[type] = value;
+    for (const ObjectiveValue& w : s.weights) weights[objective_key(setup.task, w.objective)] = w.value;
     stages_json.push_back({{"solve", s.index + 1}, {"weights", weights}, {"multipliers", s.multipliers},
                            {"status", to_string(s.status)}, {"iterations", s.iterations}, {"objective", s.objective}});
-    for (const auto& [type, value] : s.excess) stages_json.back()["excess"][type] = value;
+    for (const ObjectiveValue& e : s.excess) stages_json.back()["excess"][objective_key(setup.task, e.objective)] = e.value;
   }
   nlohmann::json info{{"backend", seq.backend->name()},
                       {"device", device_name},

@@ -12,11 +12,10 @@ namespace {
 
 // The scheduled and augmented objectives' current weights.
 void describe_weights(const Task& task, SolveSummary& s) {
-  for (const ObjectiveSpec& o : task.objectives)
-    if (!o.schedule.empty() || o.augmented) {
-      s.weights.emplace_back(o.type, o.weight);
-      s.augmented.push_back(o.augmented ? 1 : 0);
-    }
+  for (size_t k = 0; k < task.objectives.size(); ++k) {
+    const ObjectiveSpec& o = task.objectives[k];
+    if (!o.schedule.empty() || o.augmented) s.weights.push_back({static_cast<int>(k), o.type, o.weight});
+  }
 }
 
 // The solve kept as the answer of multiplier rounds.
@@ -97,7 +96,7 @@ SolveSequenceResult solve_sequence(Task& task, ProblemInputs in, const BackendFa
       excess_before = std::move(excess_now);
       excess_now = augmented_excess(*out.problem, at, task);
       for (size_t k = 0; k < excess_now.size(); ++k)
-        if (excess_now[k] >= 0.0) summary.excess.emplace_back(task.objectives[k].type, excess_now[k]);
+        if (excess_now[k] >= 0.0) summary.excess.push_back({static_cast<int>(k), task.objectives[k].type, excess_now[k]});
       if (w + 1 >= out.weight_solves) {  // the schedule's last solve and every round are candidates
         if (excess_reference.empty()) excess_reference = excess_now;
         const double score = excess_score(excess_now, excess_reference);

@@ -27,17 +27,22 @@ namespace trajopt {
 
 using NamedValues = std::vector<std::pair<std::string, double>>;
 
+struct ObjectiveValue {               // a value of one of the task's objectives
+  int objective = 0;                  // its index in task.objectives
+  std::string type;
+  double value = 0.0;
+};
+
 struct SolveSummary {                 // one solve of the sequence
   int index = 0;                      // 0-based
   bool round = false;                 // a multiplier round (else a solve of the weight schedule)
-  NamedValues weights;                // scheduled or augmented objectives: type, weight
-  std::vector<char> augmented;        // per entry of weights
+  std::vector<ObjectiveValue> weights;  // of the scheduled and augmented objectives
   bool multipliers = false;           // residual offsets applied
   SqpStatus status = SqpStatus::Failed;
   int iterations = 0;
   double objective = 0.0;             // sum |r|^2 at its end (2 f, as logged)
   double constraint_inf = 0.0;        // |C|_inf at its end [N]
-  NamedValues excess;                 // augmented objectives' worst excess after it (their units)
+  std::vector<ObjectiveValue> excess;  // augmented objectives' worst excess after it (their units)
 };
 
 // Makes the backend of one solve; the problem outlives it.

@@ -92,19 +92,19 @@ TEST(SolveSequence, RunsTheScheduleThenTheRoundsEachFromTheLastSolvesFrames) {
   // The schedule's weights, then rounds at (or, where the excess stalls, above) the last weight.
   EXPECT_FALSE(r.solves[0].round);
   EXPECT_FALSE(r.solves[0].multipliers);
-  EXPECT_DOUBLE_EQ(r.solves[0].weights.at(0).second, 10.0);
-  EXPECT_DOUBLE_EQ(r.solves[1].weights.at(0).second, 100.0);
+  EXPECT_DOUBLE_EQ(r.solves[0].weights.at(0).value, 10.0);
+  EXPECT_DOUBLE_EQ(r.solves[1].weights.at(0).value, 100.0);
   for (size_t k = 2; k < r.solves.size(); ++k) {
     EXPECT_TRUE(r.solves[k].round);
     EXPECT_TRUE(r.solves[k].multipliers);
-    EXPECT_GE(r.solves[k].weights.at(0).second, 100.0);
+    EXPECT_GE(r.solves[k].weights.at(0).value, 100.0);
   }
   int iterations = 0;
   for (const SolveSummary& s : r.solves) {
     iterations += s.iterations;
     ASSERT_EQ(s.excess.size(), 1u);  // joint_limit, the one augmented objective
-    EXPECT_EQ(s.excess[0].first, "joint_limit");
-    EXPECT_GE(s.excess[0].second, 0.0);
+    EXPECT_EQ(s.excess[0].type, "joint_limit");
+    EXPECT_GE(s.excess[0].value, 0.0);
   }
   EXPECT_EQ(r.result.iterations, iterations);
   EXPECT_EQ(static_cast<int>(r.result.history.size()), iterations);
@@ -130,15 +130,15 @@ TEST(SolveSequence, RunsTheScheduleThenTheRoundsEachFromTheLastSolvesFrames) {
   ASSERT_GE(kept, 1);
   ASSERT_LT(kept, static_cast<int>(r.solves.size()));
   const double tol = setup.task.solver.tol_constraint * r.problem->body_weight();
-  const std::vector<double> reference{r.solves[1].excess[0].second};
+  const std::vector<double> reference{r.solves[1].excess[0].value};
   bool any_feasible = false;
   for (size_t k = 1; k < r.solves.size(); ++k) any_feasible = any_feasible || r.solves[k].constraint_inf <= tol;
   if (any_feasible) {
     EXPECT_LE(r.solves[static_cast<size_t>(kept)].constraint_inf, tol);
-    const double kept_score = excess_score({r.solves[static_cast<size_t>(kept)].excess[0].second}, reference);
+    const double kept_score = excess_score({r.solves[static_cast<size_t>(kept)].excess[0].value}, reference);
     for (size_t k = 1; k < r.solves.size(); ++k)
       if (r.solves[k].constraint_inf <= tol) {
-        EXPECT_LE(kept_score, excess_score({r.solves[k].excess[0].second}, reference));
+        EXPECT_LE(kept_score, excess_score({r.solves[k].excess[0].value}, reference));
       }
   }
   EXPECT_NEAR(2.0 * r.result.f, r.solves[static_cast<size_t>(kept)].objective, 1e-9 * (1.0 + 2.0 * r.result.f));
@@ -148,7 +148,7 @@ TEST(SolveSequence, RunsTheScheduleThenTheRoundsEachFromTheLastSolvesFrames) {
   // The task is left at the last solve's weights.
   for (const ObjectiveSpec& o : setup.task.objectives)
     if (o.type == "joint_limit") {
-      EXPECT_DOUBLE_EQ(o.weight, r.solves.back().weights.at(0).second);
+      EXPECT_DOUBLE_EQ(o.weight, r.solves.back().weights.at(0).value);
     }
 }
 

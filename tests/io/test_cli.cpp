@@ -343,6 +343,25 @@ TEST_F(Cli, WeightScheduleSolvesOncePerWeightFromTheLastMotion) {
   EXPECT_EQ(j["solver"]["history"].size(), j["solver"]["iterations"].get<size_t>());
 }
 
+// Two scheduled objectives of one type are told apart by their index, in the log and in
+// result.json (objectives 7 and 8 below: the task's torque_limit and a second one).
+TEST_F(Cli, WeightScheduleNamesTwoObjectivesOfOneTypeByIndex) {
+  const std::string task = kSource + "/configs/spider_walk.yaml";
+  const Result r = run_trajopt({"run", task, "--set", "horizon.duration=0.3", "--set", "solver.max_iterations=3", "--set",
+                                "solver.continuation_stages=1", "--set", "solver.threads=1", "--set",
+                                "objectives.7={type: torque_limit, schedule: [10, 20]}", "--set",
+                                "objectives.8={type: torque_limit, schedule: [30, 40]}", "--out", (dir_ / "out").string()},
+                               true);
+  EXPECT_TRUE(r.rc == 0 || r.rc == 3) << r.output;
+  EXPECT_TRUE(contains(r.output, "weight schedule, solve 2/2: torque_limit[7] 20, torque_limit[8] 40")) << r.output;
+  std::ifstream in(dir_ / "out" / "result.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  const nlohmann::json& ws = j["solver"]["weight_schedule"];
+  ASSERT_EQ(ws.size(), 2u);
+  EXPECT_DOUBLE_EQ(ws[0]["weights"]["torque_limit[7]"].get<double>(), 10.0);
+  EXPECT_DOUBLE_EQ(ws[1]["weights"]["torque_limit[8]"].get<double>(), 40.0);
+}
+
 // An augmented limit objective adds solver.augmented_rounds solves, each from the last one's
 // motion with its multipliers: the log names the rounds and each solve's worst excess, and
 // result.json lists the solves, the rounds marked.
