@@ -140,8 +140,10 @@ int run_one(const std::string& path, const RunContext& rc) {
     if (!s.round)
       spdlog::info("{}weight schedule, solve {}/{}: {}", prefix, s.index + 1, solves, weights);
     else
-      spdlog::info("{}multiplier round {}/{}, solve {}/{}: {}", prefix, s.index + 1 - weight_solves, solves - weight_solves,
-                   s.index + 1, solves, weights);
+      spdlog::info("{}multiplier round {}/{}, solve {}/{}{}: {}", prefix, s.index + 1 - weight_solves, solves - weight_solves,
+                   s.index + 1, solves,
+                   s.restarted_from >= 0 ? fmt::format(" (from solve {}, whose limits are met best)", s.restarted_from + 1) : "",
+                   weights);
   };
   ev.on_stage = [&](int s, int stages, const ContactParams& cp) {
     spdlog::info("{}stage {}/{}: contact smoothing {:.2g} m, friction smoothing {:.2g} m/s", prefix, s + 1, stages,
@@ -174,6 +176,7 @@ int run_one(const std::string& path, const RunContext& rc) {
     stages_json.push_back({{"solve", s.index + 1}, {"weights", weights}, {"multipliers", s.multipliers},
                            {"status", to_string(s.status)}, {"iterations", s.iterations}, {"objective", s.objective}});
     for (const ObjectiveValue& e : s.excess) stages_json.back()["excess"][objective_key(setup.task, e.objective)] = e.value;
+    if (s.restarted_from >= 0) stages_json.back()["restarted_from"] = s.restarted_from + 1;
   }
   nlohmann::json info{{"backend", seq.backend->name()},
                       {"device", device_name},

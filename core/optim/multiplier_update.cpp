@@ -90,4 +90,16 @@ Eigen::MatrixXd next_residual_offset(const TrajectoryProblem& p, const ProblemEv
   return offset;
 }
 
+Eigen::MatrixXd rescaled_residual_offset(const TrajectoryProblem& p, const Task& next) {
+  if (p.residual_offset.size() == 0) return {};
+  Eigen::MatrixXd offset = Eigen::MatrixXd::Zero(p.residual_rows(), p.num_frames());
+  if (p.residual_offset.rows() != offset.rows() || p.residual_offset.cols() != offset.cols())
+    throw std::invalid_argument("rescaled_residual_offset: the offset does not fit the problem");
+  for_augmented_terms(p, next, [&](size_t t, int row, int rows, size_t oi) {
+    const double w = p.terms[t]->spec().weight, w_next = next.objectives[oi].weight;
+    if (w > 0.0 && w_next > 0.0) offset.middleRows(row, rows) = p.residual_offset.middleRows(row, rows) * std::sqrt(w / w_next);
+  });
+  return offset;
+}
+
 }  // namespace trajopt

@@ -65,4 +65,10 @@ constexpr double kExcessTolerance = 1e-3;
 // the task's; zero elsewhere and where either weight is 0.
 [[nodiscard]] Eigen::MatrixXd next_residual_offset(const TrajectoryProblem& p, const ProblemEvaluation& e, const Task& next);
 
+// The problem's own residual offset (the multipliers it was solved with) rescaled to the task's
+// weights, o sqrt(w / w_next) on augmented rows, zero elsewhere: the offset of a round that keeps
+// the multipliers and raises the weights (after a round that made things worse). Empty (no
+// multipliers) where the problem has no offset.
+[[nodiscard]] Eigen::MatrixXd rescaled_residual_offset(const TrajectoryProblem& p, const Task& next);
+
 }  // namespace trajopt

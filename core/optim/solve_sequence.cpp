@@ -18,13 +18,15 @@ void describe_weights(const Task& task, SolveSummary& s) {
   }
 }
 
-// The solve kept as the answer of multiplier rounds.
+// The solve kept as the answer of multiplier rounds, with what a round restarting from it needs.
 struct Kept {
   int solve = -1;
   double score = std::numeric_limits<double>::infinity();
   Eigen::MatrixXd X;
   NamedValues terms;
   SqpResult final;
+  std::vector<double> excess;
+  std::unique_ptr<TrajectoryProblem> problem;  // the problem it solved (its weights and offsets)
 };
 
 }  // namespace
@@ -47,7 +49,7 @@ SolveSequenceResult solve_sequence(Task& task, ProblemInputs in, const BackendFa
   ProblemEvaluation at;                                  // the last solve's result, evaluated
   std::vector<double> excess_now, excess_before, excess_reference;
   Kept kept;
-  int last_solve = 0;
+  int last_solve = 0, restart_from = -1;
   for (int w = 0; w < solves; ++w) {
     if (w > 0) {
       // The same problem with the next weights and residual offsets, on a fresh backend from the
@@ -55,13 +57,27 @@ SolveSequenceResult solve_sequence(Task& task, ProblemInputs in, const BackendFa
       in.warm_start_frames = out.problem->spline.evaluate(out.backend->iterate());
       out.timings += out.backend->timings();
       if (w < out.weight_solves) set_weight_stage(task, w);
+      restart_from = -1;
       if (augmenting) {
-        if (w > out.weight_solves) raise_stalled_weights(task, excess_now, excess_before);
-        in.residual_offset = next_residual_offset(*out.problem, at, task);
+        if (w > out.weight_solves && kept.solve >= 0 && kept.solve != w - 1) {
+          // The last round ended worse than the kept solve (or infeasible): back to that solve's
+          // motion and the multipliers it was solved with, the weights of the objectives whose
+          // excess did not fall raised (the augmented-Lagrangian rule when the violation does not
+          // decrease: keep the multipliers, raise the penalty), judged against it.
+          restart_from = kept.solve;
+          raise_stalled_weights(task, excess_now, kept.excess);
+          in.warm_start_frames = kept.X;
+          in.residual_offset = rescaled_residual_offset(*kept.problem, task);
+          excess_now = kept.excess;
+        } else {
+          if (w > out.weight_solves) raise_stalled_weights(task, excess_now, excess_before);
+          in.residual_offset = next_residual_offset(*out.problem, at, task);
+        }
       }
       auto next = std::make_unique<TrajectoryProblem>(build_problem(in));
       auto next_backend = make_backend(*next);
       out.backend = std::move(next_backend);  // the old backend goes before the problem it reads
+      if (kept.solve == w - 1) kept.problem = std::move(out.problem);
       out.problem = std::move(next);
       co.stages = 1;
     }
@@ -69,6 +85,7 @@ SolveSequenceResult solve_sequence(Task& task, ProblemInputs in, const BackendFa
     summary.index = w;
     summary.round = w >= out.weight_solves;
     summary.multipliers = in.residual_offset.size() > 0;
+    summary.restarted_from = restart_from;
     describe_weights(task, summary);
     if (events.on_solve_start) events.on_solve_start(summary, solves, out.weight_solves);
 
@@ -100,8 +117,15 @@ SolveSequenceResult solve_sequence(Task& task, ProblemInputs in, const BackendFa
       if (w + 1 >= out.weight_solves) {  // the schedule's last solve and every round are candidates
         if (excess_reference.empty()) excess_reference = excess_now;
         const double score = excess_score(excess_now, excess_reference);
-        if (cr.final.c_inf <= so.tol_constraint * so.body_weight && score < kept.score)
-          kept = {w, score, out.problem->spline.evaluate(out.backend->iterate()), out.backend->term_values(), cr.final};
+        if (cr.final.c_inf <= so.tol_constraint * so.body_weight && score < kept.score) {
+          kept.solve = w;
+          kept.score = score;
+          kept.X = out.problem->spline.evaluate(out.backend->iterate());
+          kept.terms = out.backend->term_values();
+          kept.final = cr.final;
+          kept.excess = excess_now;
+          kept.problem.reset();  // taken over when the next solve replaces the problem
+        }
         settled = excess_settled(excess_now);
       }
     }

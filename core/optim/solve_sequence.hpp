@@ -5,7 +5,8 @@
 // (multiplier_update.hpp). Each solve after the first builds the problem with its weights and
 // residual offsets and runs on a fresh backend warm-started from the last solve's frames. The
 // answer is the last solve, or, with multiplier rounds, the feasible solve whose limits are met
-// best (a later round can end worse than an earlier one).
+// best (a later round can end worse than an earlier one). A round after one that did not improve
+// on that best solve starts from it again, with its multipliers and raised weights.
 //
 // Reads: the task's schedules, rounds and solver settings, the problem inputs, a backend factory
 // (so the sequence does not know the device). Writes: the task's scheduled and augmented weights
@@ -38,6 +39,7 @@ struct SolveSummary {                 // one solve of the sequence
   bool round = false;                 // a multiplier round (else a solve of the weight schedule)
   std::vector<ObjectiveValue> weights;  // of the scheduled and augmented objectives
   bool multipliers = false;           // residual offsets applied
+  int restarted_from = -1;            // a round restarted from this earlier solve (-1: from the last)
   SqpStatus status = SqpStatus::Failed;
   int iterations = 0;
   double objective = 0.0;             // sum |r|^2 at its end (2 f, as logged)

@@ -118,6 +118,38 @@ TEST(MultiplierUpdate, NextOffsetIsTheShiftedResidualOfAugmentedRowsRescaled) {
 
 // The worst excess is the unshifted residual over sqrt(w), in the term's units (here radians: the
 // start pose is 0.05 rad past FL_hip_roll's upper limit), and the offset does not change it.
+// A round that restarts from an earlier solve keeps the multipliers that solve had: its own
+// offset, rescaled to the new weights; none where it had none, zero on rows not augmented.
+TEST(MultiplierUpdate, RescaledOffsetKeepsTheProblemsOwnMultipliers) {
+  const auto cp = make_case();
+  Case& c = *cp;
+  const Task& task = c.setup.task;
+  Task next = task;
+  for (ObjectiveSpec& o : next.objectives)
+    if (o.type == "joint_limit") o.weight *= 100.0;
+  EXPECT_EQ(rescaled_residual_offset(c.problem, next).size(), 0) << "a problem without an offset has no multipliers";
+
+  std::mt19937 rng(11);
+  std::normal_distribution<double> g(0.0, 1.0);
+  Eigen::MatrixXd O(c.problem.residual_rows(), c.problem.num_frames());
+  for (Eigen::Index k = 0; k < O.size(); ++k) O.data()[k] = g(rng);
+  c.problem.residual_offset = O;
+  const Eigen::MatrixXd R = rescaled_residual_offset(c.problem, next);
+  const auto [jl, jl_rows] = rows_of(c.problem, task, "joint_limit");
+  const auto [tl, tl_rows] = rows_of(c.problem, task, "torque_limit");
+  ASSERT_GE(jl, 0);
+  ASSERT_GE(tl, 0);
+  EXPECT_LE((R.middleRows(jl, jl_rows) - 0.1 * O.middleRows(jl, jl_rows)).cwiseAbs().maxCoeff(), 1e-15);
+  EXPECT_EQ(R.middleRows(tl, tl_rows), O.middleRows(tl, tl_rows));
+  Eigen::MatrixXd rest = R;
+  rest.middleRows(jl, jl_rows).setZero();
+  rest.middleRows(tl, tl_rows).setZero();
+  EXPECT_EQ(rest.cwiseAbs().maxCoeff(), 0.0) << "objectives that are not augmented get no offset";
+
+  c.problem.residual_offset = Eigen::MatrixXd::Zero(3, 3);
+  EXPECT_THROW((void)rescaled_residual_offset(c.problem, next), std::invalid_argument);
+}
+
 TEST(MultiplierUpdate, WorstExcessIsTheUnshiftedResidualInTheTermsUnits) {
   const auto cp = make_case();
   Case& c = *cp;

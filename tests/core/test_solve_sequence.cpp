@@ -152,6 +152,72 @@ TEST(SolveSequence, RunsTheScheduleThenTheRoundsEachFromTheLastSolvesFrames) {
     }
 }
 
+// A CPU backend whose answer is spoiled: iterate() hands back its control points shifted, as a
+// round that ends far worse than the one before would.
+class SpoiledBackend final : public SolverBackend {
+ public:
+  SpoiledBackend(const TrajectoryProblem& p, double shift) : inner_(p), shift_(shift) {}
+  [[nodiscard]] std::string name() const override { return "spoiled"; }
+  void set_iterate(const Eigen::MatrixXd& C) override { inner_.set_iterate(C); }
+  [[nodiscard]] Eigen::MatrixXd iterate() const override { return inner_.iterate().array() + shift_; }
+  PointValues evaluate() override { return inner_.evaluate(); }
+  StepInfo compute_step(double gamma, double delta) override { return inner_.compute_step(gamma, delta); }
+  PointValues trial(double alpha) override { return inner_.trial(alpha); }
+  void accept(double alpha) override { inner_.accept(alpha); }
+  [[nodiscard]] NamedValues term_values() const override { return inner_.term_values(); }
+  [[nodiscard]] BackendTimings timings() const override { return inner_.timings(); }
+  void set_contact_params(const ContactParams& cp) override { inner_.set_contact_params(cp); }
+  void set_refinement(const RefinementSettings& r) override { inner_.set_refinement(r); }
+
+ private:
+  CpuBackend inner_;
+  double shift_;
+};
+
+// A round that ends worse than the best solve so far is not built on: the next round starts
+// again from the best solve's control points, with raised weights.
+TEST(SolveSequence, ARoundAfterAWorseOneRestartsFromTheBestSolve) {
+  TaskSetup setup = make_setup(3);
+  setup.task.solver.tol_constraint = 1e3;  // every solve counts as feasible: the choice is by excess alone
+  Recorder rec;
+  int made = 0;
+  const BackendFactory spoil_third = [&](const TrajectoryProblem& p) -> std::unique_ptr<SolverBackend> {
+    rec.start_points.push_back(p.C0);
+    rec.fixed.push_back(p.fixed);
+    rec.problem = &p;
+    if (made++ == 2) {  // the first multiplier round: every coordinate 0.5 (m, rad) off
+      auto b = std::make_unique<SpoiledBackend>(p, 0.5);
+      rec.backend = b.get();
+      return b;
+    }
+    auto b = std::make_unique<CpuBackend>(p);
+    rec.backend = b.get();
+    return b;
+  };
+  std::vector<Eigen::MatrixXd> end_points;
+  SolveSequenceEvents ev;
+  ev.on_solve_end = [&](const SolveSummary&) { end_points.push_back(rec.points()); };
+  const SolveSequenceResult r = solve_sequence(setup.task, setup.problem_inputs(), spoil_third, options(setup), {1, 1.0}, {}, ev);
+  ASSERT_GE(r.solves.size(), 4u);
+  const SolveSummary& spoiled = r.solves[2];
+  const SolveSummary& after = r.solves[3];
+  ASSERT_FALSE(spoiled.excess.empty());
+  EXPECT_GT(spoiled.excess[0].value, r.solves[1].excess[0].value) << "the spoiled round is the worse one";
+  EXPECT_EQ(spoiled.restarted_from, -1);
+  EXPECT_EQ(after.restarted_from, 1) << "restarted from the schedule's last solve, the best so far";
+  EXPECT_NE(r.kept_solve, 2);
+  // It starts from solve 2's control points (free ones; pinned ones hold the task's start), not the spoiled ones.
+  double carried = 0.0;
+  for (Eigen::Index j = 0; j < rec.start_points[3].cols(); ++j)
+    if (!rec.fixed[3][static_cast<size_t>(j)])
+      carried = std::max(carried, (rec.start_points[3].col(j) - end_points[1].col(j)).cwiseAbs().maxCoeff());
+  EXPECT_LT(carried, 1e-8);
+  // Its weight is raised past the spoiled round's (the excess did not fall), its multipliers those
+  // solve 2 was solved with.
+  EXPECT_GT(after.weights.at(0).value, spoiled.weights.at(0).value);
+  EXPECT_EQ(after.multipliers, r.solves[1].multipliers);
+}
+
 TEST(SolveSequence, WithoutScheduleOrRoundsIsOneSolve) {
   TaskSetup setup = make_setup(0);
   for (ObjectiveSpec& o : setup.task.objectives) {

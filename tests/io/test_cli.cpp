@@ -382,7 +382,15 @@ TEST_F(Cli, AugmentedObjectiveAddsMultiplierRounds) {
   ASSERT_EQ(ws.size(), 3u);
   EXPECT_FALSE(ws[0]["multipliers"].get<bool>());
   EXPECT_TRUE(ws[1]["multipliers"].get<bool>());
-  EXPECT_TRUE(ws[2]["multipliers"].get<bool>());
+  // The second round builds on the first, or where the first ended worse, restarts from the
+  // better solve with the multipliers that one had.
+  if (ws[2].contains("restarted_from")) {
+    const int from = ws[2]["restarted_from"].get<int>();
+    ASSERT_TRUE(from == 1 || from == 2) << ws.dump();
+    EXPECT_EQ(ws[2]["multipliers"].get<bool>(), ws[static_cast<size_t>(from - 1)]["multipliers"].get<bool>());
+  } else {
+    EXPECT_TRUE(ws[2]["multipliers"].get<bool>());
+  }
   EXPECT_GE(ws[2]["weights"]["joint_limit"].get<double>(), 10.0);
   int iterations = 0;
   for (const auto& s : ws) iterations += s["iterations"].get<int>();
