@@ -9,6 +9,7 @@ namespace trajopt {
 
 namespace {
 using Clock = std::chrono::steady_clock;
+constexpr double kBiasFraction = 0.01;  // delta |lambda| at most this part of the constraint tolerance
 double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 std::string fmt_g(double v) {
@@ -52,6 +53,7 @@ SqpResult solve_sqp(SolverBackend& backend, const SqpOptions& o, const SqpCallba
   };
   int failures = 0;
   std::string last_failure;
+  double lambda_accepted = 0.0;  // |lambda|_inf of the last accepted step (delta is fixed between accepted steps)
   // Non-monotone reference (Grippo-Lampariello-Lucidi): the worst of the last few merits, so that
   // a step near the constraint manifold that trades a little feasibility for progress (the
   // Maratos effect of an l1 merit) is not cut down to nothing.
@@ -68,7 +70,14 @@ SqpResult solve_sqp(SolverBackend& backend, const SqpOptions& o, const SqpCallba
     const auto t_iter = Clock::now();
     IterationRecord rec;
     rec.iteration = k;
-    const StepInfo step = backend.compute_step(gamma, o.delta);
+    // The multiplier regularization leaves c + A dc = delta lambda: with the multipliers of heavily
+    // weighted objectives (|lambda| 1e7-1e8) that bias alone exceeds the constraint tolerance,
+    // no step can remove it and the damping climbs until the solve stalls (docs/optimizer.md).
+    // delta shrinks so that delta |lambda| stays a small part of the tolerance.
+    const double delta = lambda_accepted > 0.0
+                             ? std::clamp(kBiasFraction * o.tol_constraint * o.body_weight / lambda_accepted, o.min_delta, o.delta)
+                             : o.delta;
+    const StepInfo step = backend.compute_step(gamma, delta);
     res.iterations = k;
     if (!step.ok) {
       last_failure = "KKT solve failed (" + step.failure + ")";
@@ -123,6 +132,7 @@ SqpResult solve_sqp(SolverBackend& backend, const SqpOptions& o, const SqpCallba
       continue;
     }
     failures = 0;
+    lambda_accepted = step.lambda_inf;
     const double f_prev = v.f, v_prev_l1 = v.c_l1;
     backend.accept(alpha);
     v = backend.evaluate();

@@ -21,7 +21,8 @@ struct SqpOptions {
   double tol_relative_decrease = 1e-8;  // |f_k - f_{k+1}| / (1 + f_k)
   double initial_damping = 1e-3;
   double min_damping = 1e-12, max_damping = 1e10;
-  double delta = 1e-9;                  // multiplier regularization
+  double delta = 1e-9;                  // multiplier regularization, at most (shrunk for large multipliers)
+  double min_delta = 1e-15;             // ... and at least
   RefinementSettings refinement;        // of each KKT solve (core/linalg/iterative_refinement.hpp)
   double armijo = 1e-4;
   double min_step = 1e-4;               // smallest line-search fraction tried

@@ -4,6 +4,8 @@
 // system against a dense LU.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <Eigen/Dense>
 #include <random>
 #include <set>
@@ -426,6 +428,71 @@ TEST(SqpDriver, HandsItsRefinementSettingsToTheBackend) {
   solve_sqp(b, o, {});
   EXPECT_EQ(b.refinement.max_steps, 5);
   EXPECT_EQ(b.refinement.tolerance, 3e-12);
+}
+
+// min 1/2 w (x - a)^2 subject to x = b, with the KKT system the backends solve,
+// [(1 + gamma) w, 1; 1, -delta] [dx; lambda] = [-w (x - a); -(x - b)]: the multiplier is
+// w (a - b), so with a large weight the regularization's bias delta lambda is large too.
+class HeavyConstrainedBackend final : public SolverBackend {
+ public:
+  explicit HeavyConstrainedBackend(double w) : w_(w) {}
+  std::string name() const override { return "heavy"; }
+  void set_iterate(const Eigen::MatrixXd& C) override { x_ = C(0, 0); }
+  Eigen::MatrixXd iterate() const override { return Eigen::MatrixXd::Constant(1, 1, x_); }
+  PointValues evaluate() override { return at(x_); }
+  StepInfo compute_step(double gamma, double delta) override {
+    deltas.push_back(delta);
+    const double h = (1.0 + gamma) * w_, g = w_ * (x_ - kA), c = x_ - kB;
+    // Eliminate dx: (1/h + delta) lambda = c - g / h.
+    const double lambda = (c - g / h) / (1.0 / h + delta);
+    dx_ = -(g + lambda) / h;
+    StepInfo s;
+    s.ok = true;
+    s.grad_dot_step = g * dx_;
+    s.step_inf = std::abs(dx_);
+    s.lambda_inf = std::abs(lambda);
+    s.stationarity = std::abs(h * dx_);
+    s.model_decrease = -(g * dx_ + 0.5 * w_ * dx_ * dx_);
+    return s;
+  }
+  PointValues trial(double alpha) override { return at(x_ + alpha * dx_); }
+  void accept(double alpha) override { x_ += alpha * dx_; }
+  std::vector<std::pair<std::string, double>> term_values() const override { return {}; }
+  BackendTimings timings() const override { return {}; }
+  void set_contact_params(const ContactParams&) override {}
+  void set_refinement(const RefinementSettings&) override {}
+  std::vector<double> deltas;  // what the driver asked for
+
+ private:
+  static constexpr double kA = 1.0, kB = 0.0;
+  PointValues at(double x) const {
+    return {0.5 * w_ * (x - kA) * (x - kA), std::abs(x - kB), std::abs(x - kB), std::isfinite(x)};
+  }
+  double w_, x_ = 0.5, dx_ = 0.0;
+};
+
+// The multiplier regularization shrinks where the multipliers are large, so that its bias does
+// not hold the constraint off: with delta fixed at 1e-9 and |lambda| = 1e10 the solve cannot get
+// within the tolerance (the constraint is ten times weaker than the objective); with it shrunk, it
+// converges feasible.
+TEST(SqpDriver, ShrinksTheRegularizationWhereTheMultipliersAreLarge) {
+  SqpOptions o;
+  o.max_iterations = 60;
+  o.body_weight = 1.0;
+  o.tol_constraint = 1e-3;
+  HeavyConstrainedBackend fixed(1e10);
+  SqpOptions no_shrink = o;
+  no_shrink.min_delta = no_shrink.delta;
+  const SqpResult stuck = solve_sqp(fixed, no_shrink, {});
+  EXPECT_GT(stuck.c_inf, 0.1) << to_string(stuck.status) << ": " << stuck.message;
+  for (double d : fixed.deltas) EXPECT_EQ(d, 1e-9);
+
+  HeavyConstrainedBackend adaptive(1e10);
+  const SqpResult r = solve_sqp(adaptive, o, {});
+  EXPECT_LE(r.c_inf, o.tol_constraint) << to_string(r.status) << ": " << r.message;
+  EXPECT_EQ(adaptive.deltas.front(), o.delta) << "the first step knows no multipliers yet";
+  EXPECT_LT(adaptive.deltas.back(), 1e-12);
+  EXPECT_GE(*std::min_element(adaptive.deltas.begin(), adaptive.deltas.end()), o.min_delta);
 }
 
 TEST(PerFrameConstraints, HoldEveryFramesRootWrenchExactlyOnce) {

@@ -107,7 +107,9 @@ TEST(SolveSequence, RunsTheScheduleThenTheRoundsEachFromTheLastSolvesFrames) {
     EXPECT_GE(s.excess[0].value, 0.0);
   }
   EXPECT_EQ(r.result.iterations, iterations);
-  EXPECT_EQ(static_cast<int>(r.result.history.size()), iterations);
+  // The history holds every solve's accepted iterations (a rejected step counts as an iteration).
+  EXPECT_LE(static_cast<int>(r.result.history.size()), iterations);
+  EXPECT_GE(static_cast<int>(r.result.history.size()), static_cast<int>(r.solves.size()));
 
   // Each solve after the first starts from the control points the one before ended with (the
   // warm start's least-squares fit of the same spline reproduces them), but for the pinned
