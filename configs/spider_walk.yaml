@@ -37,6 +37,11 @@ objectives:
   - {type: heading, weight: 10, yaw: 0}                   # keep pointing along +x
   - {type: smoothness, weight: 1.0e-5}                    # damp jitter
   - {type: root_wrench, weight: 10}                       # every frame in balance, not only on average (docs/results.md)
-  - {type: torque_limit, weight: 10}                      # stay within the URDF effort limits
+  # The limits as constraints (docs/optimizer.md, "Weight schedules", "Augmented objectives"):
+  # weights raised over six solves, then multiplier rounds until the torque and joint-limit excess
+  # is gone; slip alone by its schedule (ending at 2e7: 1e7 left 5.1 cm/s, 3e7 8.5 cm/s).
+  - {type: torque_limit, schedule: [10, 30, 100, 1.0e3, 3.0e3, 1.0e4], augmented: true}
+  - {type: joint_limit, schedule: [10, 30, 100, 1.0e3, 3.0e3, 1.0e4], augmented: true}
+  - {type: contact_slip, schedule: [1.0e3, 1.0e4, 3.0e4, 1.0e5, 1.0e6, 2.0e7]}
 
 solver: {initial_guess: stepping}   # start with planted, stepping feet: lower torques than the pose guess (docs/results.md)

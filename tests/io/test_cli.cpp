@@ -298,7 +298,7 @@ TEST_F(Cli, BatchOfTasksRunsConcurrentlyAndKeepsGoingPastABadOne) {
 // and result.json records the seed and the noise (0.01 where the task names none; an explicit
 // initial_noise, 0 included, is kept).
 TEST_F(Cli, SeedPerturbsTheStartReproducibly) {
-  const std::string task = kSource + "/configs/spider_walk.yaml";
+  const std::string task = kSource + "/tests/data/spider_walk_plain.yaml";
   // noise: an explicit solver.initial_noise, or empty for none.
   const auto run = [&](const std::string& seed, const std::string& out, const std::string& noise = "") {
     std::vector<std::string> args{"-q", "run", task, "--set", "horizon.duration=0.3", "--set", "solver.max_iterations=3",
@@ -325,7 +325,7 @@ TEST_F(Cli, SeedPerturbsTheStartReproducibly) {
 // A weight schedule runs one solve per weight: the log names each solve, result.json lists them
 // with their weights, and their iterations (and history) add up to the run's.
 TEST_F(Cli, WeightScheduleSolvesOncePerWeightFromTheLastMotion) {
-  const std::string task = kSource + "/configs/spider_walk.yaml";
+  const std::string task = kSource + "/tests/data/spider_walk_plain.yaml";
   const Result r = run_trajopt({"run", task, "--set", "horizon.duration=0.3", "--set", "solver.max_iterations=4", "--set",
                                 "solver.continuation_stages=1", "--set", "solver.threads=1", "--set",
                                 "objectives.8={type: contact_slip, schedule: [1.0e2, 1.0e3]}", "--out", (dir_ / "out").string()},
@@ -346,7 +346,7 @@ TEST_F(Cli, WeightScheduleSolvesOncePerWeightFromTheLastMotion) {
 // Two scheduled objectives of one type are told apart by their index, in the log and in
 // result.json (objectives 7 and 8 below: the task's torque_limit and a second one).
 TEST_F(Cli, WeightScheduleNamesTwoObjectivesOfOneTypeByIndex) {
-  const std::string task = kSource + "/configs/spider_walk.yaml";
+  const std::string task = kSource + "/tests/data/spider_walk_plain.yaml";
   const Result r = run_trajopt({"run", task, "--set", "horizon.duration=0.3", "--set", "solver.max_iterations=3", "--set",
                                 "solver.continuation_stages=1", "--set", "solver.threads=1", "--set",
                                 "objectives.7={type: torque_limit, schedule: [10, 20]}", "--set",
@@ -366,7 +366,7 @@ TEST_F(Cli, WeightScheduleNamesTwoObjectivesOfOneTypeByIndex) {
 // motion with its multipliers: the log names the rounds and each solve's worst excess, and
 // result.json lists the solves, the rounds marked.
 TEST_F(Cli, AugmentedObjectiveAddsMultiplierRounds) {
-  const std::string task = kSource + "/configs/spider_walk.yaml";
+  const std::string task = kSource + "/tests/data/spider_walk_plain.yaml";
   const Result r = run_trajopt({"run", task, "--set", "horizon.duration=0.3", "--set", "solver.max_iterations=40", "--set",
                                 "solver.continuation_stages=1", "--set", "solver.threads=1", "--set", "solver.augmented_rounds=2",
                                 "--set", "objectives.8={type: nominal_pose, weight: 1000, joints: {FL_knee: 3.2}}", "--set",

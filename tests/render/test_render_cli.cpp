@@ -97,9 +97,9 @@ TEST_F(RenderCli, BadOptionsAndFilesExitWithTwo) {
 }
 
 TEST_F(RenderCli, RunRendersWhenTheTaskAsksForIt) {
-  // A very short, unconverged solve of the default task: what matters is that the frames come.
+  // A very short, unconverged solve of the spider's walk: what matters is that the frames come.
   const fs::path out = dir_ / "run";
-  const Result r = run_trajopt({"-q", "run", kSource + "/configs/default.yaml", "--out", out.string(), "--set",
+  const Result r = run_trajopt({"-q", "run", kSource + "/tests/data/spider_walk_plain.yaml", "--out", out.string(), "--set",
                             "horizon.duration=0.2", "--set", "solver.max_iterations=2", "--set",
                             "solver.continuation_stages=1", "--set", "output.render.enabled=true", "--set",
                             "output.render.width=64", "--set", "output.render.height=36", "--set",
@@ -107,7 +107,7 @@ TEST_F(RenderCli, RunRendersWhenTheTaskAsksForIt) {
   ASSERT_TRUE(r.rc == 0 || r.rc == 3) << r.output;
   EXPECT_EQ(frames_in(out / "frames").size(), 3u);  // t = 0, 0.1, 0.2 s
   // Rendering stays off unless asked.
-  const Result off = run_trajopt({"-q", "run", kSource + "/configs/default.yaml", "--out", (dir_ / "run_off").string(),
+  const Result off = run_trajopt({"-q", "run", kSource + "/tests/data/spider_walk_plain.yaml", "--out", (dir_ / "run_off").string(),
                               "--set", "horizon.duration=0.2", "--set", "solver.max_iterations=1", "--set",
                               "solver.continuation_stages=1"});
   ASSERT_TRUE(off.rc == 0 || off.rc == 3) << off.output;

@@ -29,7 +29,7 @@ def small_spider_sweep(folder, output="out", speeds=2, frictions=3, max_iteratio
     0.4 s horizon and few iterations (about a second each); written to folder/sweep.yaml."""
     with open(SPIDER_SWEEP, encoding="utf-8") as f:
         doc = yaml.safe_load(f)
-    doc["base"] = os.path.join(REPO, "configs", "spider_walk.yaml")
+    doc["base"] = os.path.join(REPO, "tests", "data", "spider_walk_plain.yaml")
     if name:
         doc["name"] = name
     doc["set"] = {"horizon.duration": 0.4, "solver.max_iterations": max_iterations}

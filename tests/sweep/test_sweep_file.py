@@ -10,7 +10,7 @@ from sweeplib.slurm import sbatch_args
 from sweeplib.sweep_file import read_sweep
 from sweeplib.yaml_marks import SweepError
 
-BASE = os.path.join(S.REPO, "configs", "spider_walk.yaml")
+BASE = os.path.join(S.REPO, "tests", "data", "spider_walk_plain.yaml")
 
 
 class SweepFileTest(unittest.TestCase):
@@ -120,7 +120,7 @@ class SweepFileTest(unittest.TestCase):
         s = read_sweep(S.SPIDER_SWEEP)
         vs = expand(s)
         self.assertEqual(len(vs), 20)
-        self.assertEqual(s.base, BASE)
+        self.assertEqual(s.base, os.path.join(S.REPO, "configs", "spider_walk.yaml"))
         self.assertEqual([m.name for m in s.metrics], ["distance", "speed_cost", "torque_cost", "final_height"])
         self.assertEqual(s.metrics[0].path, ["frames", -1, "x", 0])
 
