@@ -37,4 +37,6 @@ objectives:
   - {type: torque_limit, weight: 10}
   # Stance feet that stick: the slip priced ever more strongly, each solve from the last motion
   # (docs/results.md, "Weight schedules").
-  - {type: contact_slip, schedule: [1.0e4, 1.0e5, 1.0e6, 3.0e6]}
+  # Ending at 1e7: with the regularization that shrinks for large multipliers (session 10) the
+  # schedule's old last weight, 3e6, left 0.81 m/s of slip.
+  - {type: contact_slip, schedule: [1.0e4, 1.0e5, 1.0e6, 1.0e7]}
