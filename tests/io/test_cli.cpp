@@ -340,7 +340,9 @@ TEST_F(Cli, WeightScheduleSolvesOncePerWeightFromTheLastMotion) {
   EXPECT_DOUBLE_EQ(ws[0]["weights"]["contact_slip"].get<double>(), 100.0);
   EXPECT_DOUBLE_EQ(ws[1]["weights"]["contact_slip"].get<double>(), 1000.0);
   EXPECT_EQ(ws[0]["iterations"].get<int>() + ws[1]["iterations"].get<int>(), j["solver"]["iterations"].get<int>());
-  EXPECT_EQ(j["solver"]["history"].size(), j["solver"]["iterations"].get<size_t>());
+  // One history entry per accepted step; a rejected step counts as an iteration without one.
+  EXPECT_LE(j["solver"]["history"].size(), j["solver"]["iterations"].get<size_t>());
+  EXPECT_GE(j["solver"]["history"].size(), 2u);
 }
 
 // Two scheduled objectives of one type are told apart by their index, in the log and in
