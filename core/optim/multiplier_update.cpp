@@ -26,6 +26,18 @@ void check_sizes(const TrajectoryProblem& p, const ProblemEvaluation& e) {
     throw std::invalid_argument("multiplier update: the evaluation is of another problem");
 }
 
+// The rows of augmented objectives' terms of `source` (m x F), each scaled by sqrt(w / w_next) (w
+// the problem's weight, w_next the task's), so that the multipliers sqrt(w) o carry over; zero
+// elsewhere and where either weight is 0.
+Eigen::MatrixXd rescaled_rows(const TrajectoryProblem& p, const Eigen::MatrixXd& source, const Task& next) {
+  Eigen::MatrixXd offset = Eigen::MatrixXd::Zero(p.residual_rows(), p.num_frames());
+  for_augmented_terms(p, next, [&](size_t t, int row, int rows, size_t oi) {
+    const double w = p.terms[t]->spec().weight, w_next = next.objectives[oi].weight;
+    if (w > 0.0 && w_next > 0.0) offset.middleRows(row, rows) = source.middleRows(row, rows) * std::sqrt(w / w_next);
+  });
+  return offset;
+}
+
 }  // namespace
 
 bool augmentable(const std::string& type) { return type == "torque_limit" || type == "joint_limit" || type == "speed_limit"; }
@@ -82,24 +94,14 @@ double excess_score(const std::vector<double>& excess, const std::vector<double>
 
 Eigen::MatrixXd next_residual_offset(const TrajectoryProblem& p, const ProblemEvaluation& e, const Task& next) {
   check_sizes(p, e);
-  Eigen::MatrixXd offset = Eigen::MatrixXd::Zero(p.residual_rows(), p.num_frames());
-  for_augmented_terms(p, next, [&](size_t t, int row, int rows, size_t oi) {
-    const double w = p.terms[t]->spec().weight, w_next = next.objectives[oi].weight;
-    if (w > 0.0 && w_next > 0.0) offset.middleRows(row, rows) = e.r.middleRows(row, rows) * std::sqrt(w / w_next);
-  });
-  return offset;
+  return rescaled_rows(p, e.r, next);
 }
 
 Eigen::MatrixXd rescaled_residual_offset(const TrajectoryProblem& p, const Task& next) {
   if (p.residual_offset.size() == 0) return {};
-  Eigen::MatrixXd offset = Eigen::MatrixXd::Zero(p.residual_rows(), p.num_frames());
-  if (p.residual_offset.rows() != offset.rows() || p.residual_offset.cols() != offset.cols())
+  if (p.residual_offset.rows() != p.residual_rows() || p.residual_offset.cols() != p.num_frames())
     throw std::invalid_argument("rescaled_residual_offset: the offset does not fit the problem");
-  for_augmented_terms(p, next, [&](size_t t, int row, int rows, size_t oi) {
-    const double w = p.terms[t]->spec().weight, w_next = next.objectives[oi].weight;
-    if (w > 0.0 && w_next > 0.0) offset.middleRows(row, rows) = p.residual_offset.middleRows(row, rows) * std::sqrt(w / w_next);
-  });
-  return offset;
+  return rescaled_rows(p, p.residual_offset, next);
 }
 
 }  // namespace trajopt

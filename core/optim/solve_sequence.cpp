@@ -54,22 +54,22 @@ SolveSequenceResult solve_sequence(Task& task, ProblemInputs in, const BackendFa
     if (w > 0) {
       // The same problem with the next weights and residual offsets, on a fresh backend from the
       // last solve's iterate. The contact smoothing is at its final value already.
-      in.warm_start_frames = out.problem->spline.evaluate(out.backend->iterate());
       out.timings += out.backend->timings();
       if (w < out.weight_solves) set_weight_stage(task, w);
-      restart_from = -1;
-      if (augmenting) {
-        if (w > out.weight_solves && kept.solve >= 0 && kept.solve != w - 1) {
-          // The last round ended worse than the kept solve (or infeasible): back to that solve's
-          // motion and the multipliers it was solved with, the weights of the objectives whose
-          // excess did not fall raised (the augmented-Lagrangian rule when the violation does not
-          // decrease: keep the multipliers, raise the penalty), judged against it.
-          restart_from = kept.solve;
-          raise_stalled_weights(task, excess_now, kept.excess);
-          in.warm_start_frames = kept.X;
-          in.residual_offset = rescaled_residual_offset(*kept.problem, task);
-          excess_now = kept.excess;
-        } else {
+      // A round after one that ended worse than the kept solve (or infeasible) restarts from it.
+      const bool restart = augmenting && w > out.weight_solves && kept.solve >= 0 && kept.solve != w - 1;
+      restart_from = restart ? kept.solve : -1;
+      if (restart) {
+        // Back to that solve's motion and the multipliers it was solved with, the weights of the
+        // objectives whose excess did not fall raised (the augmented-Lagrangian rule when the
+        // violation does not decrease: keep the multipliers, raise the penalty), judged against it.
+        raise_stalled_weights(task, excess_now, kept.excess);
+        in.warm_start_frames = kept.X;
+        in.residual_offset = rescaled_residual_offset(*kept.problem, task);
+        excess_now = kept.excess;
+      } else {
+        in.warm_start_frames = out.problem->spline.evaluate(out.backend->iterate());
+        if (augmenting) {
           if (w > out.weight_solves) raise_stalled_weights(task, excess_now, excess_before);
           in.residual_offset = next_residual_offset(*out.problem, at, task);
         }

@@ -62,6 +62,9 @@ struct Recorder {
 
 TEST(SolveSequence, RunsTheScheduleThenTheRoundsEachFromTheLastSolvesFrames) {
   TaskSetup setup = make_setup(2);
+  // Short solves do not meet the task's tolerance; this one makes the candidates feasible, so the
+  // choice of the kept solve by excess is checked below.
+  setup.task.solver.tol_constraint = 1e3;
   Recorder rec;
   std::vector<Eigen::MatrixXd> end_points;
   SolveSequenceEvents ev;
@@ -135,14 +138,13 @@ TEST(SolveSequence, RunsTheScheduleThenTheRoundsEachFromTheLastSolvesFrames) {
   const std::vector<double> reference{r.solves[1].excess[0].value};
   bool any_feasible = false;
   for (size_t k = 1; k < r.solves.size(); ++k) any_feasible = any_feasible || r.solves[k].constraint_inf <= tol;
-  if (any_feasible) {
-    EXPECT_LE(r.solves[static_cast<size_t>(kept)].constraint_inf, tol);
-    const double kept_score = excess_score({r.solves[static_cast<size_t>(kept)].excess[0].value}, reference);
-    for (size_t k = 1; k < r.solves.size(); ++k)
-      if (r.solves[k].constraint_inf <= tol) {
-        EXPECT_LE(kept_score, excess_score({r.solves[k].excess[0].value}, reference));
-      }
-  }
+  ASSERT_TRUE(any_feasible);
+  EXPECT_LE(r.solves[static_cast<size_t>(kept)].constraint_inf, tol);
+  const double kept_score = excess_score({r.solves[static_cast<size_t>(kept)].excess[0].value}, reference);
+  for (size_t k = 1; k < r.solves.size(); ++k)
+    if (r.solves[k].constraint_inf <= tol) {
+      EXPECT_LE(kept_score, excess_score({r.solves[k].excess[0].value}, reference));
+    }
   EXPECT_NEAR(2.0 * r.result.f, r.solves[static_cast<size_t>(kept)].objective, 1e-9 * (1.0 + 2.0 * r.result.f));
   double terms = 0.0;
   for (const auto& t : r.terms) terms += t.second;
