@@ -125,6 +125,9 @@ int run_one(const std::string& path, const RunContext& rc) {
                 << "] " << it.iteration << "/" << so.max_iterations << std::flush;
     }
   };
+  cb.on_start = [&](const PointValues& v) {
+    spdlog::info("{}start     objective {:.6e}  |C| {:.3e} ({:.2e} mg)", prefix, 2.0 * v.f, v.c_inf, v.c_inf / body_weight);
+  };
   SolveSequenceEvents ev;
   ev.on_solve_start = [&](const SolveSummary& s, int solves, int weight_solves) {
     if (s.index == 0)

@@ -185,7 +185,7 @@ TrajectoryProblem build_problem(const ProblemInputs& in) {
     p.C0.col(Z - 1) = p.C0.col(Z - 2) = *in.x_final;
     p.fixed[static_cast<size_t>(Z - 1)] = p.fixed[static_cast<size_t>(Z - 2)] = 1;
   }
-  if (task.solver.initial_noise > 0.0) {
+  if (in.add_initial_noise && task.solver.initial_noise > 0.0) {
     std::mt19937 rng(static_cast<unsigned>(task.solver.seed));
     std::normal_distribution<double> g(0.0, task.solver.initial_noise);
     for (int j = 0; j < Z; ++j)

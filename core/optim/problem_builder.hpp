@@ -18,6 +18,9 @@ struct ProblemInputs {
   std::optional<Eigen::VectorXd> x_final;
   std::optional<Eigen::MatrixXd> warm_start_frames;  // n x F' frames of an earlier result
   Eigen::MatrixXd residual_offset;      // m x F shifts of the residuals (multiplier_update.hpp); empty: none
+  // The task's initial_noise on the free control points. The solve sequence turns it off after
+  // its first solve: each later solve starts from the last one's result, not from a new guess.
+  bool add_initial_noise = true;
 };
 
 TrajectoryProblem build_problem(const ProblemInputs& in);

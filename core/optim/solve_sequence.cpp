@@ -56,6 +56,7 @@ SolveSequenceResult solve_sequence(Task& task, ProblemInputs in, const BackendFa
       // last solve's iterate. The contact smoothing is at its final value already.
       out.timings += out.backend->timings();
       if (w < out.weight_solves) set_weight_stage(task, w);
+      in.add_initial_noise = false;  // the perturbed start was the first solve's; this one continues it
       // A round after one that ended worse than the kept solve (or infeasible) restarts from it.
       const bool restart = augmenting && w > out.weight_solves && kept.solve >= 0 && kept.solve != w - 1;
       restart_from = restart ? kept.solve : -1;

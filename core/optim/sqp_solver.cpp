@@ -36,6 +36,7 @@ SqpResult solve_sqp(SolverBackend& backend, const SqpOptions& o, const SqpCallba
   SqpResult res;
   backend.set_refinement(o.refinement);
   PointValues v = backend.evaluate();
+  if (cb.on_start) cb.on_start(v);
   if (!v.finite) {
     res.status = SqpStatus::Failed;
     res.message = "the initial guess gives a non-finite objective or constraint";

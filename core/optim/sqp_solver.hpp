@@ -52,6 +52,7 @@ struct SqpResult {
 
 struct SqpCallbacks {
   std::function<void(const IterationRecord&)> on_iteration;  // after every iteration
+  std::function<void(const PointValues&)> on_start;           // the starting point, before the first step
   const std::atomic<bool>* stop = nullptr;                    // set to ask for a clean stop
 };
 

@@ -255,5 +255,34 @@ TEST(SolveSequence, AStopEndsItAfterTheSolveItInterrupts) {
   EXPECT_TRUE(r.solves[0].excess.empty());  // not evaluated: the sequence ends at once
 }
 
+// A perturbed start (--seed) perturbs the first solve only: the later ones continue the last
+// solve's result, which noise added anew at every solve would throw away (each solve rebuilds the
+// problem, and the builder adds the task's initial_noise).
+TEST(SolveSequence, TheInitialNoisePerturbsTheFirstSolveOnly) {
+  TaskSetup setup = make_setup(1);
+  setup.task.solver.max_iterations = 4;
+  Recorder plain;
+  solve_sequence(setup.task, setup.problem_inputs(), plain.factory(), options(setup), {1, 1.0});
+  TaskSetup noisy_setup = make_setup(1);
+  noisy_setup.task.solver.max_iterations = 4;
+  noisy_setup.task.solver.initial_noise = 0.01;
+  noisy_setup.task.solver.seed = 3;
+  Recorder noisy;
+  std::vector<Eigen::MatrixXd> end_points;
+  SolveSequenceEvents ev;
+  ev.on_solve_end = [&](const SolveSummary&) { end_points.push_back(noisy.points()); };
+  solve_sequence(noisy_setup.task, noisy_setup.problem_inputs(), noisy.factory(), options(noisy_setup), {1, 1.0}, {}, ev);
+  ASSERT_GE(noisy.start_points.size(), 2u);
+  ASSERT_EQ(plain.start_points.size(), noisy.start_points.size());
+  EXPECT_GT((noisy.start_points[0] - plain.start_points[0]).cwiseAbs().maxCoeff(), 1e-3) << "the first start is perturbed";
+  for (size_t k = 1; k < noisy.start_points.size(); ++k) {
+    double carried = 0.0;
+    for (Eigen::Index j = 0; j < noisy.start_points[k].cols(); ++j)
+      if (!noisy.fixed[k][static_cast<size_t>(j)])
+        carried = std::max(carried, (noisy.start_points[k].col(j) - end_points[k - 1].col(j)).cwiseAbs().maxCoeff());
+    EXPECT_LT(carried, 1e-8) << "solve " << k + 1 << " starts where solve " << k << " ended";
+  }
+}
+
 }  // namespace
 }  // namespace trajopt
