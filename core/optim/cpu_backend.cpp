@@ -72,6 +72,7 @@ StepInfo CpuBackend::compute_step(double gamma, double delta) {
   info.grad_dot_step = kkt_.gradient.dot(dc);
   info.step_inf = dC_.cwiseAbs().maxCoeff();
   info.lambda_inf = lambda_.size() ? lambda_.cwiseAbs().maxCoeff() : 0.0;
+  info.lambda_l1 = lambda_.cwiseAbs().sum();
   // From the control-point rows of the KKT system, (H + gamma D) dc + A^T lambda = -b, so the
   // stationarity of the Lagrangian is |b + A^T lambda| = |(H + gamma D) dc|; and the model
   // decrease of f is -(b^T dc + 1/2 dc^T H dc). Both need (H + gamma D) dc: K times [dc; 0].

@@ -176,6 +176,12 @@ TrajectoryProblem build_problem(const ProblemInputs& in) {
     // Resample to this horizon's frames (nearest earlier frame), then fit control points.
     Eigen::MatrixXd Xw(n, F);
     for (int i = 0; i < F; ++i) Xw.col(i) = W.col(std::min<Eigen::Index>(i, W.cols() - 1));
+    // Those frames start at the start pose as the continuation lifted it onto its contacts
+    // (continuation.cpp), and the start pinned below is the unlifted one, which the continuation
+    // lifts again together with the whole iterate: without this shift the motion would be lifted
+    // twice (on the 15-degree slope by centimetres: the hexapod's second scheduled solve started
+    // at 17 mg of root residual where the first had ended at 1e-7 mg).
+    if (robot.base == BaseType::Floating) Xw.row(2).array() -= W(2, 0) - in.x_initial(2);
     p.C0 = p.spline.fit(Xw);
   }
   p.fixed.assign(static_cast<size_t>(Z), 0);

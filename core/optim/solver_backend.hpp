@@ -24,6 +24,7 @@ struct StepInfo {
   double grad_dot_step = 0.0;       // b^T dc (directional derivative of f)
   double step_inf = 0.0;            // |dc|_inf
   double lambda_inf = 0.0;          // |lambda|_inf
+  double lambda_l1 = 0.0;           // |lambda|_1: delta times it is the l1 bias c + A dc the step leaves
   double stationarity = 0.0;        // |b + A^T lambda|_inf of the new multipliers
   double model_decrease = 0.0;      // predicted decrease of f by the Gauss-Newton model
 };

@@ -99,7 +99,14 @@ SqpResult solve_sqp(SolverBackend& backend, const SqpOptions& o, const SqpCallba
     const double phi0 = merit(v);
     double phi_ref = phi0;
     for (const PointValues& q : recent) phi_ref = std::max(phi_ref, merit(q));
-    const double dphi = step.grad_dot_step - mu * v.c_l1;
+    // The step's linearized constraints are c + A dc = delta lambda, not 0: the l1 violation it can
+    // remove is at most |c|_1 - delta |lambda|_1. Counting the whole |c|_1 made the model promise
+    // what no step delivers near the constraint manifold, where |c| is that bias: the ratio of
+    // actual to predicted decrease fell to 0, the damping doubled each iteration and a solve that
+    // was still descending ended "converged" (measured: the spider walk's warm-started solves,
+    // 2026-12-18). Where the bias exceeds |c|_1 the step is judged, as before, by f alone.
+    const double removable_l1 = std::max(0.0, v.c_l1 - delta * step.lambda_l1);
+    const double dphi = step.grad_dot_step - mu * removable_l1;
     double alpha = 1.0, phit = phi0;
     PointValues t;
     bool accepted = false;
@@ -134,7 +141,7 @@ SqpResult solve_sqp(SolverBackend& backend, const SqpOptions& o, const SqpCallba
     }
     failures = 0;
     lambda_accepted = step.lambda_inf;
-    const double f_prev = v.f, v_prev_l1 = v.c_l1;
+    const double f_prev = v.f;
     backend.accept(alpha);
     v = backend.evaluate();
     recent.push_back(v);
@@ -144,7 +151,7 @@ SqpResult solve_sqp(SolverBackend& backend, const SqpOptions& o, const SqpCallba
     // which the step drives to zero): a full step that the model predicts well shrinks the
     // damping, a poor prediction or a cut step grows it.
     const double quad = std::max(0.0, -2.0 * (step.model_decrease + step.grad_dot_step));  // dc^T H dc
-    const double predicted = -(alpha * step.grad_dot_step + 0.5 * alpha * alpha * quad) + alpha * mu * v_prev_l1;
+    const double predicted = -(alpha * step.grad_dot_step + 0.5 * alpha * alpha * quad) + alpha * mu * removable_l1;
     const double rho = predicted > 0.0 ? (phi0 - phit) / predicted : 0.0;
     if (alpha >= 1.0 && rho > 0.75)
       gamma = std::max(gamma / 3.0, o.min_damping);

@@ -272,6 +272,7 @@ StepInfo CudaBackend::compute_step(double gamma, double delta) {
   info.grad_dot_step = d.kkt.grad_dot_step();
   info.step_inf = d.kkt.step_inf();
   info.lambda_inf = d.kkt.lambda_inf();
+  info.lambda_l1 = d.kkt.lambda_l1();
   info.stationarity = d.kkt.stationarity();
   info.model_decrease = d.kkt.model_decrease();
   return info;

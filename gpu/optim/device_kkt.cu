@@ -20,7 +20,7 @@ namespace {
 constexpr int kSlots = 5;                // control points touching frame i's residual: first(i-2) .. first(i)+3
 constexpr double kDampingFloor = 1e-8;   // assemble_kkt's Marquardt scaling floor
 constexpr int kThreads = 256;
-constexpr int kSummaries = 6;            // b^T dc, |dc|_inf, |lambda|_inf, stationarity, dc^T H dc, finite
+constexpr int kSummaries = 7;            // b^T dc, |dc|_inf, |lambda|_inf, stationarity, dc^T H dc, finite, |lambda|_1
 
 // The problem's shape and spline as the kernels read them (device pointers).
 struct Shape {
@@ -233,13 +233,13 @@ __global__ void split_kernel(Shape s, const double* __restrict__ sol, double* __
 }
 
 // One block: b^T dc, |dc|_inf, |lambda|_inf, |K x|_inf and dc^T (K x - gamma D dc) over the free
-// points, and whether the whole solution is finite (compute_step's formulas).
+// points, whether the whole solution is finite, and |lambda|_1 (compute_step's formulas).
 __global__ void summary_kernel(Shape s, double gamma, const double* __restrict__ sol, const double* __restrict__ dC,
                                const double* __restrict__ lambda, const double* __restrict__ gradient,
                                const double* __restrict__ damping, const double* __restrict__ Kx,
                                double* __restrict__ out) {
   __shared__ double sh[kSummaries][kThreads];
-  double gdot = 0.0, sinf = 0.0, linf = 0.0, stat = 0.0, quad = 0.0, finite = 1.0;
+  double gdot = 0.0, sinf = 0.0, linf = 0.0, stat = 0.0, quad = 0.0, finite = 1.0, l1 = 0.0;
   for (int idx = threadIdx.x; idx < s.n * s.Z; idx += blockDim.x) {
     const int j = idx / s.n, a = idx % s.n;
     const double v = dC[idx];
@@ -251,7 +251,10 @@ __global__ void summary_kernel(Shape s, double gamma, const double* __restrict__
       quad += v * (kd - gamma * (damping[idx] * v));
     }
   }
-  for (int idx = threadIdx.x; idx < s.nc * s.Z; idx += blockDim.x) linf = fmax(linf, fabs(lambda[idx]));
+  for (int idx = threadIdx.x; idx < s.nc * s.Z; idx += blockDim.x) {
+    linf = fmax(linf, fabs(lambda[idx]));
+    l1 += fabs(lambda[idx]);
+  }
   for (int idx = threadIdx.x; idx < s.D * s.B; idx += blockDim.x)
     if (!isfinite(sol[idx])) finite = 0.0;
   const int t = threadIdx.x;
@@ -261,6 +264,7 @@ __global__ void summary_kernel(Shape s, double gamma, const double* __restrict__
   sh[3][t] = stat;
   sh[4][t] = quad;
   sh[5][t] = finite;
+  sh[6][t] = l1;
   __syncthreads();
   for (int h = kThreads / 2; h > 0; h /= 2) {
     if (t < h) {
@@ -270,6 +274,7 @@ __global__ void summary_kernel(Shape s, double gamma, const double* __restrict__
       sh[3][t] = fmax(sh[3][t], sh[3][t + h]);
       sh[4][t] += sh[4][t + h];
       sh[5][t] = fmin(sh[5][t], sh[5][t + h]);
+      sh[6][t] += sh[6][t + h];
     }
     __syncthreads();
   }
@@ -289,7 +294,7 @@ struct DeviceKkt::Impl {
   DeviceBuffer<double> K, rhs, gradient, damping;  // the system
   DeviceBuffer<double> dC, lambda, x, Kx, summary; // the step
   double* host_summary = nullptr;                  // pinned, kSummaries doubles
-  double results[kSummaries] = {0, 0, 0, 0, 0, 0};
+  double results[kSummaries] = {0, 0, 0, 0, 0, 0, 0};
   cublasHandle_t blas = nullptr;
 
   Impl() = default;
@@ -452,6 +457,7 @@ bool DeviceKkt::solution_finite() const { return impl_->results[5] != 0.0; }
 double DeviceKkt::grad_dot_step() const { return impl_->results[0]; }
 double DeviceKkt::step_inf() const { return impl_->results[1]; }
 double DeviceKkt::lambda_inf() const { return impl_->results[2]; }
+double DeviceKkt::lambda_l1() const { return impl_->results[6]; }
 double DeviceKkt::stationarity() const { return impl_->results[3]; }
 double DeviceKkt::model_decrease() const { return -impl_->results[0] - 0.5 * impl_->results[4]; }
 

@@ -64,6 +64,7 @@ class DeviceKkt {
   [[nodiscard]] double grad_dot_step() const;   // b^T dc
   [[nodiscard]] double step_inf() const;        // |dc|_inf
   [[nodiscard]] double lambda_inf() const;      // |lambda|_inf (0 when nc = 0)
+  [[nodiscard]] double lambda_l1() const;       // |lambda|_1 (0 when nc = 0)
   [[nodiscard]] double stationarity() const;    // |(H + gamma D) dc|_inf over the free control points
   [[nodiscard]] double model_decrease() const;  // -(b^T dc + 1/2 dc^T H dc)
 

@@ -450,7 +450,7 @@ class HeavyConstrainedBackend final : public SolverBackend {
     s.ok = true;
     s.grad_dot_step = g * dx_;
     s.step_inf = std::abs(dx_);
-    s.lambda_inf = std::abs(lambda);
+    s.lambda_inf = s.lambda_l1 = std::abs(lambda);
     s.stationarity = std::abs(h * dx_);
     s.model_decrease = -(g * dx_ + 0.5 * w_ * dx_ * dx_);
     return s;
@@ -493,6 +493,70 @@ TEST(SqpDriver, ShrinksTheRegularizationWhereTheMultipliersAreLarge) {
   EXPECT_EQ(adaptive.deltas.front(), o.delta) << "the first step knows no multipliers yet";
   EXPECT_LT(adaptive.deltas.back(), 1e-12);
   EXPECT_GE(*std::min_element(adaptive.deltas.begin(), adaptive.deltas.end()), o.min_delta);
+}
+
+// min 1/2 w (x - a)^2 + 1/2 (y - c)^4 subject to x = b: x is held by a large multiplier w (a - b)
+// and its constraint is met up to the regularization's bias delta lambda; y is free and its
+// Gauss-Newton steps halve y - c (the residual (y - c)^2 is not linear). The KKT system is
+// [h_x, 0, 1; 0, h_y, 0; 1, 0, -delta] [dx; dy; lambda] = [-g_x; -g_y; -(x - b)], h = (1 + gamma) H.
+class BiasedConstraintBackend final : public SolverBackend {
+ public:
+  std::string name() const override { return "biased"; }
+  void set_iterate(const Eigen::MatrixXd& C) override { x_ = C(0, 0), y_ = C(1, 0); }
+  Eigen::MatrixXd iterate() const override { return Eigen::Vector2d(x_, y_); }
+  PointValues evaluate() override { return at(x_, y_); }
+  StepInfo compute_step(double gamma, double delta) override {
+    const double hx = kW, hy = 4.0 * (y_ - kC) * (y_ - kC);
+    const double gx = kW * (x_ - kA), gy = 2.0 * std::pow(y_ - kC, 3), c = x_ - kB;
+    const double lambda = (c - gx / ((1.0 + gamma) * hx)) / (1.0 / ((1.0 + gamma) * hx) + delta);
+    dx_ = -(gx + lambda) / ((1.0 + gamma) * hx);
+    dy_ = hy > 0.0 ? -gy / ((1.0 + gamma) * hy) : 0.0;
+    StepInfo s;
+    s.ok = true;
+    s.grad_dot_step = gx * dx_ + gy * dy_;
+    s.step_inf = std::max(std::abs(dx_), std::abs(dy_));
+    s.lambda_inf = s.lambda_l1 = std::abs(lambda);
+    s.stationarity = std::max(std::abs((1.0 + gamma) * hx * dx_), std::abs((1.0 + gamma) * hy * dy_));
+    s.model_decrease = -(s.grad_dot_step + 0.5 * (hx * dx_ * dx_ + hy * dy_ * dy_));
+    return s;
+  }
+  PointValues trial(double alpha) override { return at(x_ + alpha * dx_, y_ + alpha * dy_); }
+  void accept(double alpha) override { x_ += alpha * dx_, y_ += alpha * dy_; }
+  std::vector<std::pair<std::string, double>> term_values() const override { return {}; }
+  BackendTimings timings() const override { return {}; }
+  void set_contact_params(const ContactParams&) override {}
+  void set_refinement(const RefinementSettings&) override {}
+  [[nodiscard]] double y_error() const { return std::abs(y_ - kC); }
+
+ private:
+  static constexpr double kW = 1e6, kA = 1.0, kB = 0.0, kC = 2.0;
+  static PointValues at(double x, double y) {
+    const double f = 0.5 * kW * (x - kA) * (x - kA) + 0.5 * std::pow(y - kC, 4);
+    return {f, std::abs(x - kB), std::abs(x - kB), std::isfinite(f)};
+  }
+  double x_ = kBiased, y_ = 3.0, dx_ = 0.0, dy_ = 0.0;
+
+ public:
+  // Where x rests under delta = 1e-11: x = delta w (a - x), a constraint violation of 1e-5.
+  static constexpr double kBiased = 1e-11 * kW * kA / (1.0 + 1e-11 * kW);
+};
+
+// Near the constraint manifold |c| is the bias delta |lambda| that no step removes; a merit model
+// that promises to remove all of |c|_1 judges every step poor, raises the damping until the steps
+// vanish and leaves y unconverged. Counting only |c|_1 - delta |lambda|_1 as removable, y converges.
+// Started where x rests under a fixed delta of 1e-11 (feasible: 1e-5 against the tolerance 1e-3).
+TEST(SqpDriver, DoesNotCountTheRegularizationsBiasAsRemovableViolation) {
+  SqpOptions o;
+  o.delta = o.min_delta = 1e-11;
+  o.max_iterations = 60;
+  o.body_weight = 1.0;
+  o.tol_constraint = 1e-3;
+  o.tol_stationarity = 0.0;       // run until the model predicts nothing more
+  o.tol_relative_decrease = 0.0;
+  BiasedConstraintBackend b;
+  const SqpResult r = solve_sqp(b, o, {});
+  EXPECT_LE(r.c_inf, o.tol_constraint) << to_string(r.status) << ": " << r.message;
+  EXPECT_LT(b.y_error(), 1e-2) << to_string(r.status) << " after " << r.iterations << " iterations: " << r.message;
 }
 
 TEST(PerFrameConstraints, HoldEveryFramesRootWrenchExactlyOnce) {

@@ -60,6 +60,18 @@ struct Recorder {
   [[nodiscard]] Eigen::MatrixXd points() const { return backend->iterate(); }
 };
 
+// The largest difference over the free control points between a solve's start as built (before
+// the continuation lifts it onto its contacts) and the end of the solve it continues, that end's
+// lift undone (the builder shifts a warm start down to the unlifted start's height so that the
+// continuation's lift does not raise it twice: problem_builder.cpp).
+double carried_difference(const Eigen::MatrixXd& start, const std::vector<char>& fixed, Eigen::MatrixXd end) {
+  end.row(2).array() -= end(2, 0) - start(2, 0);
+  double d = 0.0;
+  for (Eigen::Index j = 0; j < start.cols(); ++j)
+    if (!fixed[static_cast<size_t>(j)]) d = std::max(d, (start.col(j) - end.col(j)).cwiseAbs().maxCoeff());
+  return d;
+}
+
 TEST(SolveSequence, RunsTheScheduleThenTheRoundsEachFromTheLastSolvesFrames) {
   TaskSetup setup = make_setup(2);
   // Short solves do not meet the task's tolerance; this one makes the candidates feasible, so the
@@ -81,9 +93,11 @@ TEST(SolveSequence, RunsTheScheduleThenTheRoundsEachFromTheLastSolvesFrames) {
   ContinuationOptions co;
   co.stages = 2;
   int stages_seen = 0;
+  std::vector<Eigen::MatrixXd> stage_starts;  // the iterate each stage's SQP starts from (lifted)
   ev.on_stage = [&](int, int stages, const ContactParams&) {
     ++stages_seen;
     EXPECT_EQ(stages, started == 1 ? 2 : 1);  // the continuation runs in the first solve only
+    stage_starts.push_back(rec.points());
   };
   const SolveSequenceResult r = solve_sequence(setup.task, setup.problem_inputs(), rec.factory(), options(setup), co, {}, ev);
 
@@ -119,14 +133,16 @@ TEST(SolveSequence, RunsTheScheduleThenTheRoundsEachFromTheLastSolvesFrames) {
   // boundary ones: those hold the task's start again (the continuation lifts them anew).
   ASSERT_TRUE(r.backend != nullptr && r.problem != nullptr);
   for (size_t k = 1; k < rec.start_points.size(); ++k) {
-    double carried = 0.0, moved = 0.0;
+    double moved = 0.0;
     for (Eigen::Index j = 0; j < rec.start_points[k].cols(); ++j)
-      if (!rec.fixed[k][static_cast<size_t>(j)]) {
-        carried = std::max(carried, (rec.start_points[k].col(j) - end_points[k - 1].col(j)).cwiseAbs().maxCoeff());
+      if (!rec.fixed[k][static_cast<size_t>(j)])
         moved = std::max(moved, (rec.start_points[k].col(j) - rec.start_points[0].col(j)).cwiseAbs().maxCoeff());
-      }
-    EXPECT_LT(carried, 1e-8) << "solve " << k + 1;
+    EXPECT_LT(carried_difference(rec.start_points[k], rec.fixed[k], end_points[k - 1]), 1e-8) << "solve " << k + 1;
     EXPECT_GT(moved, 1e-6) << "solve " << k + 1 << " started cold";
+    // Once the continuation has lifted the pinned start onto its contacts again, the whole
+    // iterate is the last solve's end: the motion is not lifted a second time.
+    const Eigen::MatrixXd& lifted = stage_starts.at(2 + k - 1);
+    EXPECT_LT((lifted - end_points[k - 1]).cwiseAbs().maxCoeff(), 1e-8) << "solve " << k + 1 << " after the lift";
   }
 
   // The kept solve: a candidate (the schedule's last or a round), feasible where any is, with the
@@ -211,11 +227,7 @@ TEST(SolveSequence, ARoundAfterAWorseOneRestartsFromTheBestSolve) {
   EXPECT_EQ(after.restarted_from, 1) << "restarted from the schedule's last solve, the best so far";
   EXPECT_NE(r.kept_solve, 2);
   // It starts from solve 2's control points (free ones; pinned ones hold the task's start), not the spoiled ones.
-  double carried = 0.0;
-  for (Eigen::Index j = 0; j < rec.start_points[3].cols(); ++j)
-    if (!rec.fixed[3][static_cast<size_t>(j)])
-      carried = std::max(carried, (rec.start_points[3].col(j) - end_points[1].col(j)).cwiseAbs().maxCoeff());
-  EXPECT_LT(carried, 1e-8);
+  EXPECT_LT(carried_difference(rec.start_points[3], rec.fixed[3], end_points[1]), 1e-8);
   // Its weight is raised past the spoiled round's (the excess did not fall), its multipliers those
   // solve 2 was solved with.
   EXPECT_GT(after.weights.at(0).value, spoiled.weights.at(0).value);
@@ -275,13 +287,9 @@ TEST(SolveSequence, TheInitialNoisePerturbsTheFirstSolveOnly) {
   ASSERT_GE(noisy.start_points.size(), 2u);
   ASSERT_EQ(plain.start_points.size(), noisy.start_points.size());
   EXPECT_GT((noisy.start_points[0] - plain.start_points[0]).cwiseAbs().maxCoeff(), 1e-3) << "the first start is perturbed";
-  for (size_t k = 1; k < noisy.start_points.size(); ++k) {
-    double carried = 0.0;
-    for (Eigen::Index j = 0; j < noisy.start_points[k].cols(); ++j)
-      if (!noisy.fixed[k][static_cast<size_t>(j)])
-        carried = std::max(carried, (noisy.start_points[k].col(j) - end_points[k - 1].col(j)).cwiseAbs().maxCoeff());
-    EXPECT_LT(carried, 1e-8) << "solve " << k + 1 << " starts where solve " << k << " ended";
-  }
+  for (size_t k = 1; k < noisy.start_points.size(); ++k)
+    EXPECT_LT(carried_difference(noisy.start_points[k], noisy.fixed[k], end_points[k - 1]), 1e-8)
+        << "solve " << k + 1 << " starts where solve " << k << " ended";
 }
 
 }  // namespace
