@@ -530,15 +530,13 @@ class BiasedConstraintBackend final : public SolverBackend {
 
  private:
   static constexpr double kW = 1e6, kA = 1.0, kB = 0.0, kC = 2.0;
+  // Where x rests under delta = 1e-11: x = delta w (a - x), a constraint violation of 1e-5.
+  static constexpr double kBiased = 1e-11 * kW * kA / (1.0 + 1e-11 * kW);
   static PointValues at(double x, double y) {
     const double f = 0.5 * kW * (x - kA) * (x - kA) + 0.5 * std::pow(y - kC, 4);
     return {f, std::abs(x - kB), std::abs(x - kB), std::isfinite(f)};
   }
   double x_ = kBiased, y_ = 3.0, dx_ = 0.0, dy_ = 0.0;
-
- public:
-  // Where x rests under delta = 1e-11: x = delta w (a - x), a constraint violation of 1e-5.
-  static constexpr double kBiased = 1e-11 * kW * kA / (1.0 + 1e-11 * kW);
 };
 
 // Near the constraint manifold |c| is the bias delta |lambda| that no step removes; a merit model
@@ -556,6 +554,8 @@ TEST(SqpDriver, DoesNotCountTheRegularizationsBiasAsRemovableViolation) {
   BiasedConstraintBackend b;
   const SqpResult r = solve_sqp(b, o, {});
   EXPECT_LE(r.c_inf, o.tol_constraint) << to_string(r.status) << ": " << r.message;
+  // y - c gets to about 1e-3, where 1/2 (y - c)^4 drops below the resolution of f (5e5); the old
+  // model stopped at 0.13.
   EXPECT_LT(b.y_error(), 1e-2) << to_string(r.status) << " after " << r.iterations << " iterations: " << r.message;
 }
 

@@ -141,7 +141,7 @@ TEST(SolveSequence, RunsTheScheduleThenTheRoundsEachFromTheLastSolvesFrames) {
     EXPECT_GT(moved, 1e-6) << "solve " << k + 1 << " started cold";
     // Once the continuation has lifted the pinned start onto its contacts again, the whole
     // iterate is the last solve's end: the motion is not lifted a second time.
-    const Eigen::MatrixXd& lifted = stage_starts.at(2 + k - 1);
+    const Eigen::MatrixXd& lifted = stage_starts.at(static_cast<size_t>(co.stages) + k - 1);  // one stage a later solve
     EXPECT_LT((lifted - end_points[k - 1]).cwiseAbs().maxCoeff(), 1e-8) << "solve " << k + 1 << " after the lift";
   }
 
