@@ -562,6 +562,7 @@ const std::vector<std::pair<std::string_view, Keys>>& objective_kinds() {
       {"speed_limit", {}},
       {"root_wrench", {}},
       {"contact_slip", {}},
+      {"slip_limit", {"speed"}},
   };
   return kinds;
 }
@@ -611,7 +612,7 @@ ObjectiveSpec read_objective(const Reader& r, const Entry& e, const Task& task) 
   if (const Entry* x = m.find("augmented")) {
     o.augmented = r.boolean(*x);
     if (o.augmented && !augmentable(type))
-      r.fail_value(*x, fmt::format("only the limit objectives (torque_limit, joint_limit, speed_limit) may be augmented, not '{}'"
+      r.fail_value(*x, fmt::format("only the limit objectives (torque_limit, joint_limit, speed_limit, slip_limit) may be augmented, not '{}'"
                                    " (core/optim/multiplier_update.hpp says why)", type));
   }
   if (const Entry* x = m.find("ramp")) {
@@ -662,6 +663,8 @@ ObjectiveSpec read_objective(const Reader& r, const Entry& e, const Task& task) 
   } else if (type == "nominal_pose") {
     o.joints = init.joints;
     if (const Entry* j = m.find("joints")) o.joints = read_joint_values(r, *j);
+  } else if (type == "slip_limit") {
+    if (const Entry* x = m.find("speed")) o.slip_speed = positive(r, *x);
   }
   return o;
 }

@@ -40,7 +40,9 @@ Eigen::MatrixXd rescaled_rows(const TrajectoryProblem& p, const Eigen::MatrixXd&
 
 }  // namespace
 
-bool augmentable(const std::string& type) { return type == "torque_limit" || type == "joint_limit" || type == "speed_limit"; }
+bool augmentable(const std::string& type) {
+  return type == "torque_limit" || type == "joint_limit" || type == "speed_limit" || type == "slip_limit";
+}
 
 int augmented_rounds(const Task& task) {
   for (const ObjectiveSpec& o : task.objectives)

@@ -1,6 +1,6 @@
 #pragma once
 // The method of multipliers on the limit penalties (docs/optimizer.md, "Augmented objectives").
-// torque_limit, joint_limit and speed_limit are constraints written as penalties: a residual
+// torque_limit, joint_limit, speed_limit and slip_limit are constraints written as penalties: a residual
 // r(x) = sqrt(w) g(x), g the smoothed excess beyond the limit, priced at 1/2 |r|^2. Driving g to
 // zero by raising w alone makes the Gauss-Newton system ill-conditioned and the SQP stalls
 // (docs/results.md). An augmented objective's residual carries an offset o instead, priced at
@@ -11,7 +11,8 @@
 // the sign of its side (above the upper limit +, below the lower -) and o keeps it, so a row
 // that changes side (crosses the whole admissible range) would be pulled the wrong way: that is
 // why only the limit terms may be augmented (contact_slip's tangential velocity turns freely and
-// was driven faster by its multipliers: measured in docs/results.md). Where the worst excess of
+// was driven faster by its multipliers: measured in docs/results.md; slip_limit prices the same
+// sliding as an excess that is never negative). Where the worst excess of
 // an objective falls by less than kStallFactor in a round its weight rises tenfold (the usual
 // penalty update of augmented-Lagrangian methods), the offsets rescaled to keep the multipliers.
 //

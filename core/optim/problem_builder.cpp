@@ -112,6 +112,10 @@ TrajectoryProblem build_problem(const ProblemInputs& in) {
       if (!p.dynamics.contacts.empty())
         p.terms.push_back(make_contact_slip_term(w, static_cast<int>(p.dynamics.contacts.size()),
                                                  kLoadedFraction * p.body_weight()));
+    } else if (o.type == "slip_limit") {
+      if (!p.dynamics.contacts.empty())
+        p.terms.push_back(make_slip_limit_term(w, static_cast<int>(p.dynamics.contacts.size()),
+                                               kLoadedFraction * p.body_weight(), o.slip_speed));
     } else {
       throw std::invalid_argument("unknown objective type '" + o.type + "'");
     }

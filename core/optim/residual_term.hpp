@@ -81,5 +81,8 @@ std::unique_ptr<ResidualTerm> make_speed_limit_term(double weight, const RobotMo
 // `load` [N] the normal force at which a sphere's sliding is priced at 63% of its full weight
 // (kLoadedFraction of the body weight).
 std::unique_ptr<ResidualTerm> make_contact_slip_term(double weight, int spheres, double load);
+// core/optim/slip_limit_term.cpp: the tangential speed beyond `speed` [m/s] of the first `spheres`
+// contact spheres, gated by the load as contact_slip is (`load` as there).
+std::unique_ptr<ResidualTerm> make_slip_limit_term(double weight, int spheres, double load, double speed);
 
 }  // namespace trajopt

@@ -23,6 +23,7 @@ enum class TermType {  // new types go last (tests/gpu/test_device_evaluation.cp
   JointLimit,
   ContactSlip,  // rows / 3 spheres: the first of the dynamics model's contact spheres; eps is the model's current smoothing
   SpeedLimit,   // rows 2 x actuated: frame i's joint speeds, then frame i-1's (non-zero at i = 2 only)
+  SlipLimit,    // rows: spheres, the first of the dynamics model's contact spheres (as ContactSlip)
 };
 
 struct TermSpec {
@@ -54,7 +55,8 @@ struct TermSpec {
   std::vector<double> lower, upper;
   std::vector<int> limited;
   double smoothing = 0.0;
-  double load = 0.0;                                    // contact_slip: its load scale L [N]
+  double load = 0.0;                                    // contact_slip, slip_limit: the load scale L [N]
+  double slip_speed = 0.0;                              // slip_limit: the allowed tangential speed s [m/s]
   std::vector<double> speed;                            // speed_limit (num_root as above): URDF velocity limits [rad/s or m/s], <= 0: none
 };
 

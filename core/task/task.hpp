@@ -103,6 +103,9 @@ struct Waypoint {
 // The default start-up ramp of velocity targets [s]: 0.8 m/s reached with a peak acceleration
 // of 2.4 m/s^2 (a quarter of g), and at most 1.5 v / 0.5 s for any target v.
 constexpr double kDefaultVelocityRamp = 0.5;
+// slip_limit's allowed speed [m/s]: half the validity report's slip threshold (5 cm/s), so that
+// the smoothed excess is gone with a margin where the report measures.
+constexpr double kDefaultSlipSpeed = 0.025;
 
 // One weighted least-squares term. Which fields matter depends on the type; the parser rejects
 // keys a type does not take. Types (docs/task-format.md): torque, root_velocity, com_velocity,
@@ -128,6 +131,7 @@ struct ObjectiveSpec {
   std::string frame;                       // frame_target: the link or frame
   std::vector<Waypoint> waypoints;         // frame_target
   std::map<std::string, double> joints;    // nominal_pose: joint targets; default the initial pose
+  double slip_speed = kDefaultSlipSpeed;   // slip_limit: the allowed tangential speed [m/s], key `speed`
   SourceLocation where;
 };
 

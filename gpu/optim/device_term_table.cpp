@@ -106,6 +106,19 @@ TermTable build_term_table(const TrajectoryProblem& p) {
         tt.needs_model = true;
         break;
       }
+      case TermType::SlipLimit: {
+        const int have = static_cast<int>(p.dynamics.contacts.size());
+        if (s.rows > have)
+          throw std::invalid_argument("device terms: slip_limit with " + std::to_string(s.rows) + " rows, the model has " +
+                                      std::to_string(have) + " contact spheres");
+        if (!(s.load > 0.0) || !(s.slip_speed > 0.0))
+          throw std::invalid_argument("device terms: slip_limit without a load scale or an allowed speed");
+        d.count = s.rows;
+        d.p[0] = 1.0 / s.load;
+        d.p[1] = s.slip_speed;
+        tt.needs_model = true;
+        break;
+      }
       default: break;
     }
     d.scratch = tt.scratch;

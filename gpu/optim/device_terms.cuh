@@ -45,7 +45,8 @@ struct DeviceTerm {
   double ramp = 0.0;      // root_velocity, com_velocity, heading: the target's start-up ramp [s]
   int link = 0;           // frame_target: the link the frame is attached to
   double frame_t[3] = {0.0, 0.0, 0.0};  // frame_target: the frame origin in that link [m]
-  int count = 0;          // frame_target: waypoints; contact_slip: spheres (rows / 3), its p[0]: 1 / load scale [1/N]
+  int count = 0;          // frame_target: waypoints; contact_slip: spheres (rows / 3), its p[0]: 1 / load scale [1/N];
+                          // slip_limit: spheres (rows), p[0] as contact_slip, p[1]: the allowed speed [m/s]
   int aux_i = 0;          // frame_target: waypoint frames (count), then per coordinate 1 if it moves the link (n)
   int aux_d = 0;          // frame_target: targets (3 count) [m]; nominal_pose: q (rows); torque_limit: efforts (rows);
                           // joint_limit: lower (rows), upper (rows), limited 1/0 (rows); its p[0]: smoothing eps;
@@ -398,6 +399,53 @@ TRAJOPT_TERM_HD inline double contact_slip_jacobian(const FrameData& c, const do
   return A[r] * dP[0] + A[3 + r] * dP[1] + A[6 + r] * dP[2];
 }
 
+// ---- slip_limit: sqrt(w) g eps softplus((u - s) / eps) per contact sphere k < count [m/s] ----
+// u = sqrt(|v_t|^2 + eta^2), eps = 0.05 s, eta = 0.1 s, with P, v_t, g as contact_slip has them
+// (core/optim/slip_limit_term.cpp says why). p[0]: 1 / load scale [1/N], p[1]: s [m/s].
+// Scratch per sphere, one preparation task each: P (3), P_{i-1} (3), r (1), d r / d P (3),
+// d r / d P_{i-1} (3).
+constexpr int kSlipLimitScratch = 13;
+TRAJOPT_TERM_HD inline void slip_limit_prework(const FrameData& c, const DeviceTerm& t, double* s, int k) {
+  const DeviceModelView& m = *c.model;
+  double* o = s + kSlipLimitScratch * k;
+  const int link = m.contact_link[k];
+  slip_centre(c, c.i, link, m.contact_p + 3 * k, o);
+  slip_centre(c, c.i - 1, link, m.contact_p + 3 * k, o + 3);
+  const V3 P = load3(o), Pp = load3(o + 3);
+  const DistanceSample g = terrain_distance(m, P);
+  const double eps = c.contact_smoothing, kL = c.contact_stiffness * t.p[0];
+  const double speed = t.p[1], es = 0.05 * speed, eta = 0.1 * speed;
+  const double d = m.contact_radius[k] - g.phi;
+  const double el = ::exp(-kL * eps * softplus(d / eps));  // exp(-lambda / L)
+  const double gl = 1.0 - el;
+  const V3 v = (P - Pp) / c.dt;
+  const M3 T = identity33() - outer(g.n, g.n);
+  const V3 vt = T * v;
+  const double u = ::sqrt(dot(vt, vt) + eta * eta);
+  const double e = es * softplus((u - speed) / es);
+  o[6] = t.sw * gl * e;
+  // d r / d P = sqrt(w) (-e g'(d) dphi + g (d e / d v_t) d v_t / d P), d e / d v_t = logistic((u - s) / eps) v_t / u
+  // (as rows; d v_t / d P as in contact_slip); d r / d P_{i-1} = -sqrt(w) g (d e / d v_t) T / dt.
+  const double dg = el * kL * logistic(d / eps);
+  const V3 de = (logistic((u - speed) / es) / u) * vt;
+  const M3 dvt_dP = (T / c.dt - dot(g.n, v) * g.dn) - outer(g.n, transpose_times(g.dn, v));
+  store3(o + 7, t.sw * (gl * transpose_times(dvt_dP, de) - (e * dg) * g.dphi));
+  store3(o + 10, (-t.sw * gl / c.dt) * transpose_times(T, de));
+}
+TRAJOPT_TERM_HD inline double slip_limit_value(const double* s, int row) { return s[kSlipLimitScratch * row + 6]; }
+TRAJOPT_TERM_HD inline double slip_limit_jacobian(const FrameData& c, const double* s, int row, int col) {
+  const Column k = column(c, col);
+  if (k.s == 2) return 0.0;
+  const DeviceModelView& m = *c.model;
+  if (!m.ancestor[static_cast<size_t>(m.coord_link[k.l]) * m.K + m.contact_link[row]]) return 0.0;
+  const double* o = s + kSlipLimitScratch * row;
+  const double* P = o + 3 * k.s;            // P_i or P_{i-1}
+  const double* A = o + 7 + 3 * k.s;        // d r / d P or d r / d P_{i-1}
+  const double* a = ang(c, c.i - k.s, k.l);
+  const double* v = lin(c, c.i - k.s, k.l);
+  return A[0] * (cross(a, P, 0) + v[0]) + A[1] * (cross(a, P, 1) + v[1]) + A[2] * (cross(a, P, 2) + v[2]);
+}
+
 // ---- smoothness: (x_i - 2 x_{i-1} + x_{i-2}) / dt^2 [per s^2] ----
 TRAJOPT_TERM_HD inline double smoothness_value(const FrameData& c, const DeviceTerm& t, int row) {
   const double k = t.sw / (c.dt * c.dt);
@@ -421,6 +469,7 @@ TRAJOPT_TERM_HD inline int term_scratch(const FrameData& c, const DeviceTerm& t)
     case TermType::ComVelocity: return terms::com_scratch(c);
     case TermType::FrameTarget: return 4;
     case TermType::ContactSlip: return terms::kSlipScratch * t.count;
+    case TermType::SlipLimit: return terms::kSlipLimitScratch * t.count;
     default: return 0;
   }
 }
@@ -429,7 +478,8 @@ TRAJOPT_TERM_HD inline int term_prework_tasks(const DeviceTerm& t) {
     case TermType::RootVelocity:
     case TermType::FrameTarget: return 1;
     case TermType::ComVelocity: return 2;  // frames i and i-1
-    case TermType::ContactSlip: return t.count;  // one per sphere
+    case TermType::ContactSlip:
+    case TermType::SlipLimit: return t.count;  // one per sphere
     default: return 0;
   }
 }
@@ -439,6 +489,7 @@ TRAJOPT_TERM_HD inline void term_prework(const FrameData& c, const DeviceTerm& t
     case TermType::ComVelocity: terms::com_velocity_prework(c, s, part); break;
     case TermType::FrameTarget: terms::frame_target_prework(c, t, s); break;
     case TermType::ContactSlip: terms::contact_slip_prework(c, t, s, part); break;
+    case TermType::SlipLimit: terms::slip_limit_prework(c, t, s, part); break;
     default: break;
   }
 }
@@ -459,6 +510,7 @@ TRAJOPT_TERM_HD inline double term_value(const FrameData& c, const DeviceTerm& t
     case TermType::JointLimit: return terms::joint_limit_value(c, t, row);
     case TermType::ContactSlip: return terms::contact_slip_value(s, row);
     case TermType::SpeedLimit: return terms::speed_limit_value(c, t, row);
+    case TermType::SlipLimit: return terms::slip_limit_value(s, row);
   }
   return 0.0;
 }
@@ -479,6 +531,7 @@ TRAJOPT_TERM_HD inline double term_jacobian(const FrameData& c, const DeviceTerm
     case TermType::JointLimit: return terms::joint_limit_jacobian(c, t, row, col);
     case TermType::ContactSlip: return terms::contact_slip_jacobian(c, s, row, col);
     case TermType::SpeedLimit: return terms::speed_limit_jacobian(c, t, row, col);
+    case TermType::SlipLimit: return terms::slip_limit_jacobian(c, s, row, col);
   }
   return 0.0;
 }

@@ -194,6 +194,7 @@ TEST(MultiplierUpdate, RaisesTheWeightOnlyWhereTheExcessStalled) {
   for (ObjectiveSpec& o : task.objectives) o.augmented = false;
   EXPECT_EQ(augmented_rounds(task), 0) << "no augmented objective: no rounds";
   EXPECT_TRUE(augmentable("speed_limit"));
+  EXPECT_TRUE(augmentable("slip_limit"));
   EXPECT_FALSE(augmentable("contact_slip"));
 }
 

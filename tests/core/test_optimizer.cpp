@@ -74,6 +74,7 @@ std::unique_ptr<SmallProblem> make_small_problem(bool with_final, bool rough = f
   add("joint_limit", 30.0);
   add("contact_slip", 0.3);
   add("speed_limit", 2.0);
+  add("slip_limit", 1.0);
 
   ProblemInputs in;
   in.task = &t;
@@ -273,6 +274,72 @@ TEST(SpeedLimitTerm, PricesTheExcessSpeedAndMatchesCentralDifferences) {
   }
   EXPECT_EQ(term->spec().type, TermType::SpeedLimit);
   EXPECT_EQ(term->spec().speed.size(), static_cast<size_t>(na));
+}
+
+// The slip_limit objective on the spider's four feet (flat ground, the default contact model:
+// k = 2e4 N/m, eps = 5 mm; load scale L = 0.9 N, allowed speed s = 0.025 m/s), the whole body
+// translated along x between frames 1 and 2: pressed 7.7 mm into the ground (lambda ~ 174 N, g ~ 1)
+// and sliding at 0.3 m/s, each foot is priced at sqrt(w) (0.3 - s); sliding at 0.01 m/s, or at
+// 0.3 m/s 7 cm above the ground (g ~ 6e-5), next to nothing; the row is never negative. Its
+// Jacobian matches central differences where both the excess and the load gate are in their
+// smooth transitions (speed near s, the feet 2 mm above the ground, the body turning).
+TEST(SlipLimitTerm, PricesTheSpeedBeyondTheAllowanceOfLoadedFeetAndMatchesCentralDifferences) {
+  const RobotModel robot = load_robot(testing::source_dir() + "/robots/spider.urdf", BaseType::Floating);
+  DynamicsModel dm;
+  dm.robot = &robot;
+  dm.dt = 0.01;
+  for (const char* foot : {"FL_foot", "FR_foot", "RL_foot", "RR_foot"})
+    for (const ContactSphere& c : spheres_from_collision(robot, foot)) dm.contacts.push_back(c);
+  const int n = robot.num_coords(), spheres = static_cast<int>(dm.contacts.size());
+  ASSERT_EQ(spheres, 4) << "one sphere per foot";
+  const double w = 16.0, sw = 4.0, s = 0.025;
+  const auto term = make_slip_limit_term(w, spheres, 0.9, s);
+  ASSERT_EQ(term->rows(), spheres);
+  Eigen::VectorXd x0 = Eigen::VectorXd::Zero(n);
+  for (int j = 6; j < n; j += 3) {
+    x0(j + 1) = -0.6;
+    x0(j + 2) = 1.7;
+  }
+  const auto frames = [&](double z, double dx, double dyaw) {
+    Eigen::MatrixXd X = x0.replicate(1, 3);
+    X.row(2).setConstant(z);
+    X(0, 2) = dx;
+    X(5, 2) = dyaw;
+    return X;
+  };
+  KinematicsBatch kin;
+  DynamicsBatch dyn;
+  Eigen::VectorXd r(spheres);
+  Eigen::MatrixXd J(spheres, 3 * n);
+  const auto eval = [&](const Eigen::MatrixXd& X, bool derivatives) {
+    forward_kinematics(robot, X, kin, 1);
+    term->evaluate(FrameContext{dm, X, kin, dyn, 2}, r, J, derivatives);
+    return r;
+  };
+  const Eigen::VectorXd loaded_fast = eval(frames(0.07, 0.003, 0.0), false);
+  for (int k = 0; k < spheres; ++k) EXPECT_NEAR(loaded_fast(k), sw * (0.3 - s), sw * 1e-4) << "sphere " << k;
+  const Eigen::VectorXd loaded_slow = eval(frames(0.07, 0.0001, 0.0), false);
+  EXPECT_LT(loaded_slow.cwiseAbs().maxCoeff(), sw * 1e-6) << "0.01 m/s is within the allowance";
+  EXPECT_GE(loaded_slow.minCoeff(), 0.0);
+  const Eigen::VectorXd swinging = eval(frames(0.15, 0.003, 0.0), false);
+  EXPECT_LT(swinging.cwiseAbs().maxCoeff(), sw * 0.3 * 1e-3) << "a foot in the air slides freely";
+  EXPECT_GE(swinging.minCoeff(), 0.0);
+
+  const Eigen::MatrixXd X = frames(0.0797, 0.0002, 0.004);
+  eval(X, true);
+  const Eigen::MatrixXd Ja = J;
+  EXPECT_GT(r.maxCoeff(), 1e-3 * sw) << "the state must sit in the transitions, or the check proves little";
+  const double h = 1e-7;
+  for (int b = 0; b < 3; ++b)
+    for (int l = 0; l < n; ++l) {
+      Eigen::MatrixXd Xp = X, Xm = X;
+      Xp(l, 2 - b) += h;
+      Xm(l, 2 - b) -= h;
+      const Eigen::VectorXd fd = (eval(Xp, false) - eval(Xm, false)) / (2 * h);
+      EXPECT_LT((Ja.col(b * n + l) - fd).cwiseAbs().maxCoeff(), 1e-5 * sw) << "column " << b * n + l;
+    }
+  EXPECT_EQ(term->spec().type, TermType::SlipLimit);
+  EXPECT_EQ(term->spec().slip_speed, s);
 }
 
 // The start-up ramp: s rises from 0 to 1 over T with zero slope at both ends, D is its

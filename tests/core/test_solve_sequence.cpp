@@ -129,20 +129,24 @@ TEST(SolveSequence, RunsTheScheduleThenTheRoundsEachFromTheLastSolvesFrames) {
   EXPECT_GE(static_cast<int>(r.result.history.size()), static_cast<int>(r.solves.size()));
 
   // Each solve after the first starts from the control points the one before ended with (the
-  // warm start's least-squares fit of the same spline reproduces them), but for the pinned
-  // boundary ones: those hold the task's start again (the continuation lifts them anew).
+  // warm start's least-squares fit of the same spline reproduces them), or a round restarting
+  // from the kept solve from that one's, but for the pinned boundary ones: those hold the task's
+  // start again (the continuation lifts them anew).
   ASSERT_TRUE(r.backend != nullptr && r.problem != nullptr);
   for (size_t k = 1; k < rec.start_points.size(); ++k) {
+    const int from = r.solves[k].restarted_from >= 0 ? r.solves[k].restarted_from : static_cast<int>(k) - 1;
+    ASSERT_LT(from, static_cast<int>(k));
+    const Eigen::MatrixXd& end = end_points[static_cast<size_t>(from)];
     double moved = 0.0;
     for (Eigen::Index j = 0; j < rec.start_points[k].cols(); ++j)
       if (!rec.fixed[k][static_cast<size_t>(j)])
         moved = std::max(moved, (rec.start_points[k].col(j) - rec.start_points[0].col(j)).cwiseAbs().maxCoeff());
-    EXPECT_LT(carried_difference(rec.start_points[k], rec.fixed[k], end_points[k - 1]), 1e-8) << "solve " << k + 1;
+    EXPECT_LT(carried_difference(rec.start_points[k], rec.fixed[k], end), 1e-8) << "solve " << k + 1;
     EXPECT_GT(moved, 1e-6) << "solve " << k + 1 << " started cold";
     // Once the continuation has lifted the pinned start onto its contacts again, the whole
     // iterate is the last solve's end: the motion is not lifted a second time.
     const Eigen::MatrixXd& lifted = stage_starts.at(static_cast<size_t>(co.stages) + k - 1);  // one stage a later solve
-    EXPECT_LT((lifted - end_points[k - 1]).cwiseAbs().maxCoeff(), 1e-8) << "solve " << k + 1 << " after the lift";
+    EXPECT_LT((lifted - end).cwiseAbs().maxCoeff(), 1e-8) << "solve " << k + 1 << " after the lift";
   }
 
   // The kept solve: a candidate (the schedule's last or a round), feasible where any is, with the

@@ -2,7 +2,7 @@
 # (tests/gpu/test_device_evaluation.cpp): root_velocity with a yaw rate and a start yaw, com_velocity,
 # frame_target waypoints, nominal_pose with a named joint, root_wrench, torque_limit, joint_limit
 # (FL_hip_roll starts 0.05 rad past its upper limit, RR_knee 0.02 rad past its lower one) and
-# contact_slip (the feet touch the flat ground and the perturbed iterate slides them) besides the
+# contact_slip and slip_limit (the feet touch the flat ground and the perturbed iterate slides them) besides the
 # usual terms. Short horizon; not a motion anyone should solve for.
 schema_version: 1
 name: all_terms
@@ -40,3 +40,4 @@ objectives:
   - {type: joint_limit, weight: 100}
   - {type: contact_slip, weight: 1.0e3}
   - {type: speed_limit, weight: 2}
+  - {type: slip_limit, weight: 1.0e3, speed: 0.05}

@@ -316,7 +316,7 @@ TEST(DeviceTermsOnHost, PortedTermsMatchTheCpuTermsOnEveryTask) {
     expect_term_values_match(c, tv, "host");
   }
   // The tasks above must exercise every term type and a fixed base, or this test proves less.
-  EXPECT_EQ(seen.size(), static_cast<size_t>(TermType::SpeedLimit) + 1) << "every TermType, SpeedLimit the last";
+  EXPECT_EQ(seen.size(), static_cast<size_t>(TermType::SlipLimit) + 1) << "every TermType, SlipLimit the last";
   EXPECT_TRUE(fixed_base);
 }
 

@@ -546,7 +546,7 @@ std::vector<ErrorCase> error_cases() {
        "every schedule gives one weight per solve: this one has 3, an earlier one (line 7) 2"},
       {"AugmentedSlip", minimal_with("objectives:\n  - {type: contact_slip, weight: 1, augmented: true}\n"), "true", 0,
        "objectives.0.augmented",
-       "only the limit objectives (torque_limit, joint_limit, speed_limit) may be augmented, not 'contact_slip'"},
+       "only the limit objectives (torque_limit, joint_limit, speed_limit, slip_limit) may be augmented, not 'contact_slip'"},
       {"NegativeAugmentedRounds", minimal_with("solver: {augmented_rounds: -1}\n"), "-1", 0, "solver.augmented_rounds",
        "must be an integer >= 0, got '-1'"},
       {"NegativeWeight", minimal_with("objectives:\n  - {type: torque, weight: -1}\n"), "-1", 0,
