@@ -330,6 +330,19 @@ TEST_F(TaskReader, ReadsAugmentedObjectives) {
   EXPECT_EQ(Task().solver.augmented_rounds, 8) << "the default";
 }
 
+// slip_limit takes its allowed speed from `speed` (m/s), default half the report's threshold, and
+// may be augmented.
+TEST_F(TaskReader, ReadsSlipLimitsAllowedSpeed) {
+  const Task t = read_task(write("slip.yaml", std::string(kMinimal) +
+                                                "objectives:\n  - {type: slip_limit, weight: 10, speed: 0.04, augmented: true}\n"
+                                                "  - {type: slip_limit, weight: 1}\n"));
+  ASSERT_EQ(t.objectives.size(), 2u);
+  EXPECT_EQ(t.objectives[0].slip_speed, 0.04);
+  EXPECT_TRUE(t.objectives[0].augmented);
+  EXPECT_EQ(t.objectives[1].slip_speed, kDefaultSlipSpeed);
+  EXPECT_EQ(kDefaultSlipSpeed, 0.025);
+}
+
 TEST_F(TaskReader, Defaults) {
   const std::string file = write("my-task.yaml", kMinimal);
   const Task t = read_task(file);
@@ -547,6 +560,10 @@ std::vector<ErrorCase> error_cases() {
       {"AugmentedSlip", minimal_with("objectives:\n  - {type: contact_slip, weight: 1, augmented: true}\n"), "true", 0,
        "objectives.0.augmented",
        "only the limit objectives (torque_limit, joint_limit, speed_limit, slip_limit) may be augmented, not 'contact_slip'"},
+      {"ZeroSlipSpeed", minimal_with("objectives:\n  - {type: slip_limit, weight: 1, speed: 0}\n"), "0}", 0,
+       "objectives.0.speed", "must be > 0, got '0'"},
+      {"SpeedOnContactSlip", minimal_with("objectives:\n  - {type: contact_slip, weight: 1, speed: 0.1}\n"), "speed: 0.1", 0,
+       "objectives.0.speed", "objective type 'contact_slip' does not take the key 'speed'"},
       {"NegativeAugmentedRounds", minimal_with("solver: {augmented_rounds: -1}\n"), "-1", 0, "solver.augmented_rounds",
        "must be an integer >= 0, got '-1'"},
       {"NegativeWeight", minimal_with("objectives:\n  - {type: torque, weight: -1}\n"), "-1", 0,
