@@ -2,6 +2,7 @@
 //     r_c = sqrt(w) g v_t                                                    [m/s]
 //     v   = (P_i - P_{i-1}) / dt,  v_t = v - (n.v) n   (tangential velocity of the sphere's centre)
 //     g   = 1 - exp(-lambda / L),  lambda = k eps softplus(d / eps),  d = radius - phi(P_i)
+// (v_t and g with their derivatives: core/optim/sphere_slip.hpp, shared with slip_limit).
 // lambda is the smooth normal force of method.md section 3 (without its damping factor) and L
 // the load at which the validity report counts a contact as loaded (kLoadedFraction = 5% of the
 // body weight, core/dynamics/contact_force.hpp), so g is 0.63 at that load, 0.95 at three times it, and
@@ -16,9 +17,8 @@
 #include <cmath>
 #include <memory>
 
-#include "core/dynamics/contact_force.hpp"
-#include "core/dynamics/terrain.hpp"
 #include "core/optim/residual_term.hpp"
+#include "core/optim/sphere_slip.hpp"
 
 namespace trajopt {
 
@@ -35,36 +35,20 @@ class ContactSlipTerm final : public ResidualTerm {
 
   void evaluate(const FrameContext& c, Eigen::Ref<Eigen::VectorXd> r, Eigen::Ref<Eigen::MatrixXd> J,
                 bool derivatives) const override {
-    const RobotModel& robot = *c.model.robot;
     const int n = c.n();
-    const double dt = c.dt(), eps = c.model.contact.smoothing, kL = c.model.contact.stiffness / load_;
+    const double dt = c.dt();
     if (derivatives) J.setZero();
     for (int k = 0; k < spheres_; ++k) {
       const ContactSphere& s = c.model.contacts[static_cast<size_t>(k)];
-      const Vector3d P = c.kin.rot(c.i, s.link) * s.p + c.kin.pos(c.i, s.link);
-      const Vector3d Pp = c.kin.rot(c.i - 1, s.link) * s.p + c.kin.pos(c.i - 1, s.link);
-      const DistanceSample g = terrain_distance(c.model.terrain, P);
-      const double d = s.radius - g.phi;
-      const double e = std::exp(-kL * eps * softplus(d / eps));  // exp(-lambda / L)
-      const double gl = 1.0 - e;  // g
-      const Vector3d v = (P - Pp) / dt;
-      const Matrix3d T = Matrix3d::Identity() - g.n * g.n.transpose();
-      const Vector3d vt = T * v;
-      r.segment<3>(3 * k) = sw_ * gl * vt;
+      const SphereSlip o = sphere_slip(c, s, load_);
+      r.segment<3>(3 * k) = sw_ * o.gate * o.vt;
       if (!derivatives) continue;
-      // d g / d P = g'(d) d d / d P = -g' dphi^T, g' = e k logistic(d / eps) / L; d v_t / d P
-      // (n depends on P too).
-      const double dg = e * kL * logistic(d / eps);
-      const Matrix3d dvt_dP = T / dt - g.n.dot(v) * g.dn - g.n * (v.transpose() * g.dn);
-      const Matrix3d dr_dP = sw_ * (vt * (-dg * g.dphi.transpose()) + gl * dvt_dP);
-      const Matrix3d dr_dPp = -sw_ * gl * T / dt;
-      for (int j = 0; j < n; ++j) {
-        if (!robot.is_ancestor_or_self(robot.coord_link[static_cast<size_t>(j)], s.link)) continue;
-        const Vector3d dP = c.kin.ang(c.i, j).cross(P) + c.kin.lin(c.i, j);
-        const Vector3d dPp = c.kin.ang(c.i - 1, j).cross(Pp) + c.kin.lin(c.i - 1, j);
+      const Matrix3d dr_dP = sw_ * (o.vt * o.dgate + o.gate * o.dvt_dP);
+      const Matrix3d dr_dPp = -sw_ * o.gate * o.T / dt;
+      for_sphere_coordinates(c, s, o, [&](int j, const Vector3d& dP, const Vector3d& dPp) {
         J.block<3, 1>(3 * k, j) = dr_dP * dP;
         J.block<3, 1>(3 * k, n + j) = dr_dPp * dPp;
-      }
+      });
     }
   }
 

@@ -3,7 +3,7 @@
 //     r_c = sqrt(w) g e                                                      [m/s]
 //     e   = eps softplus((u - s) / eps),  u = sqrt(|v_t|^2 + eta^2),  eps = 0.05 s,  eta = 0.1 s
 //     v   = (P_i - P_{i-1}) / dt,  v_t = v - (n.v) n,  g = 1 - exp(-lambda / L)
-// with v_t, g and lambda exactly as contact_slip has them (core/optim/contact_slip_term.cpp): the
+// with v_t, g and lambda exactly as contact_slip has them (core/optim/sphere_slip.hpp): the
 // tangential speed beyond s, smoothed over 5% of it as the limit terms smooth theirs, gated by the
 // load. Why a second slip term: contact_slip prices every tangential velocity, so it cannot be
 // augmented (its rows are a velocity whose direction turns freely between solves) and has to
@@ -17,15 +17,13 @@
 #include <memory>
 #include <stdexcept>
 
-#include "core/dynamics/contact_force.hpp"
-#include "core/dynamics/terrain.hpp"
 #include "core/optim/residual_term.hpp"
+#include "core/optim/sphere_slip.hpp"
 
 namespace trajopt {
 
 namespace {
 
-using Eigen::Matrix3d;
 using Eigen::RowVector3d;
 using Eigen::Vector3d;
 
@@ -40,40 +38,24 @@ class SlipLimitTerm final : public ResidualTerm {
 
   void evaluate(const FrameContext& c, Eigen::Ref<Eigen::VectorXd> r, Eigen::Ref<Eigen::MatrixXd> J,
                 bool derivatives) const override {
-    const RobotModel& robot = *c.model.robot;
     const int n = c.n();
-    const double dt = c.dt(), eps = c.model.contact.smoothing, kL = c.model.contact.stiffness / load_;
-    const double es = kExcessSmoothing * speed_, eta = kSpeedFloor * speed_;
+    const double dt = c.dt(), es = kExcessSmoothing * speed_, eta = kSpeedFloor * speed_;
     if (derivatives) J.setZero();
     for (int k = 0; k < spheres_; ++k) {
       const ContactSphere& s = c.model.contacts[static_cast<size_t>(k)];
-      const Vector3d P = c.kin.rot(c.i, s.link) * s.p + c.kin.pos(c.i, s.link);
-      const Vector3d Pp = c.kin.rot(c.i - 1, s.link) * s.p + c.kin.pos(c.i - 1, s.link);
-      const DistanceSample g = terrain_distance(c.model.terrain, P);
-      const double d = s.radius - g.phi;
-      const double el = std::exp(-kL * eps * softplus(d / eps));  // exp(-lambda / L)
-      const double gl = 1.0 - el;
-      const Vector3d v = (P - Pp) / dt;
-      const Matrix3d T = Matrix3d::Identity() - g.n * g.n.transpose();
-      const Vector3d vt = T * v;
-      const double u = std::sqrt(vt.squaredNorm() + eta * eta);
+      const SphereSlip o = sphere_slip(c, s, load_);
+      const double u = std::sqrt(o.vt.squaredNorm() + eta * eta);
       const double e = es * softplus((u - speed_) / es);
-      r(k) = sw_ * gl * e;
+      r(k) = sw_ * o.gate * e;
       if (!derivatives) continue;
-      // d r / d P = sqrt(w) (e d g / d P + g d e / d P), d g / d P = -g'(d) dphi^T as in
-      // contact_slip; d e / d v_t = logistic((u - s) / eps) v_t^T / u.
-      const double dg = el * kL * logistic(d / eps);
-      const RowVector3d de_dvt = logistic((u - speed_) / es) * vt.transpose() / u;
-      const Matrix3d dvt_dP = T / dt - g.n.dot(v) * g.dn - g.n * (v.transpose() * g.dn);
-      const RowVector3d dr_dP = sw_ * (-e * dg * g.dphi.transpose() + gl * de_dvt * dvt_dP);
-      const RowVector3d dr_dPp = -sw_ * gl * de_dvt * T / dt;
-      for (int j = 0; j < n; ++j) {
-        if (!robot.is_ancestor_or_self(robot.coord_link[static_cast<size_t>(j)], s.link)) continue;
-        const Vector3d dP = c.kin.ang(c.i, j).cross(P) + c.kin.lin(c.i, j);
-        const Vector3d dPp = c.kin.ang(c.i - 1, j).cross(Pp) + c.kin.lin(c.i - 1, j);
+      // d r / d P = sqrt(w) (e d g / d P + g d e / d P), d e / d v_t = logistic((u - s) / eps) v_t^T / u.
+      const RowVector3d de_dvt = logistic((u - speed_) / es) * o.vt.transpose() / u;
+      const RowVector3d dr_dP = sw_ * (e * o.dgate + o.gate * de_dvt * o.dvt_dP);
+      const RowVector3d dr_dPp = -sw_ * o.gate * de_dvt * o.T / dt;
+      for_sphere_coordinates(c, s, o, [&](int j, const Vector3d& dP, const Vector3d& dPp) {
         J(k, j) = dr_dP.dot(dP);
         J(k, n + j) = dr_dPp.dot(dPp);
-      }
+      });
     }
   }
 

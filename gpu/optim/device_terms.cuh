@@ -360,42 +360,60 @@ TRAJOPT_TERM_HD inline void slip_centre(const FrameData& c, int f, int link, con
   const double* t = pos(c, f, link);
   for (int r = 0; r < 3; ++r) P[r] = (R[r] * p[0] + R[3 + r] * p[1] + R[6 + r] * p[2]) + t[r];
 }
-TRAJOPT_TERM_HD inline void contact_slip_prework(const FrameData& c, const DeviceTerm& t, double* s, int k) {
+// A sphere's slip state at frame i, shared by contact_slip and slip_limit: writes P and P_{i-1}
+// to o[0..5]; returns g, d g / d P, v_t, T and d v_t / d P (d v_t / d P_{i-1} = -T / dt).
+struct SphereSlip {
+  double gate;
+  V3 dgate, vt;
+  M3 T, dvt_dP;
+};
+TRAJOPT_TERM_HD inline SphereSlip sphere_slip(const FrameData& c, double inv_load, int k, double* o) {
   const DeviceModelView& m = *c.model;
-  double* o = s + kSlipScratch * k;
   const int link = m.contact_link[k];
   slip_centre(c, c.i, link, m.contact_p + 3 * k, o);
   slip_centre(c, c.i - 1, link, m.contact_p + 3 * k, o + 3);
   const V3 P = load3(o), Pp = load3(o + 3);
   const DistanceSample g = terrain_distance(m, P);
-  const double eps = c.contact_smoothing, kL = c.contact_stiffness * t.p[0];
+  const double eps = c.contact_smoothing, kL = c.contact_stiffness * inv_load;
   const double d = m.contact_radius[k] - g.phi;
   const double e = ::exp(-kL * eps * softplus(d / eps));  // exp(-lambda / L)
-  const double gl = 1.0 - e;
+  SphereSlip q;
+  q.gate = 1.0 - e;
+  // d g / d P = -g'(d) dphi^T, g' = e k logistic(d / eps) / L; d v_t / d P (n depends on P too).
+  q.dgate = (-e * kL * logistic(d / eps)) * g.dphi;
   const V3 v = (P - Pp) / c.dt;
-  const M3 T = identity33() - outer(g.n, g.n);
-  const V3 vt = T * v;
-  store3(o + 6, (t.sw * gl) * vt);
-  // d g / d P = -g'(d) dphi^T, g' = e k logistic(d / eps) / L; d v_t / d P (n depends on P too);
-  // d v_t / d P_{i-1} = -T / dt.
-  const double dg = e * kL * logistic(d / eps);
-  const M3 dvt_dP = (T / c.dt - dot(g.n, v) * g.dn) - outer(g.n, transpose_times(g.dn, v));
-  store33(o + 9, t.sw * (outer(vt, -dg * g.dphi) + gl * dvt_dP));
-  store33(o + 18, ((-t.sw * gl) * T) / c.dt);
+  q.T = identity33() - outer(g.n, g.n);
+  q.vt = q.T * v;
+  q.dvt_dP = (q.T / c.dt - dot(g.n, v) * g.dn) - outer(g.n, transpose_times(g.dn, v));
+  return q;
+}
+// d P / d x_l for Jacobian column k of sphere `sphere` (P at o + 3 k.s, frame i - k.s), or false
+// where the coordinate does not move the sphere's link (or the column is frame i-2's).
+TRAJOPT_TERM_HD inline bool sphere_point_derivative(const FrameData& c, const Column& k, int sphere, const double* o,
+                                                    double* dP) {
+  const DeviceModelView& m = *c.model;
+  if (k.s == 2 || !m.ancestor[static_cast<size_t>(m.coord_link[k.l]) * m.K + m.contact_link[sphere]]) return false;
+  const double* P = o + 3 * k.s;
+  const double* a = ang(c, c.i - k.s, k.l);
+  const double* v = lin(c, c.i - k.s, k.l);
+  for (int r = 0; r < 3; ++r) dP[r] = cross(a, P, r) + v[r];
+  return true;
+}
+TRAJOPT_TERM_HD inline void contact_slip_prework(const FrameData& c, const DeviceTerm& t, double* s, int k) {
+  double* o = s + kSlipScratch * k;
+  const SphereSlip q = sphere_slip(c, t.p[0], k, o);
+  store3(o + 6, (t.sw * q.gate) * q.vt);
+  store33(o + 9, t.sw * (outer(q.vt, q.dgate) + q.gate * q.dvt_dP));
+  store33(o + 18, ((-t.sw * q.gate) * q.T) / c.dt);
 }
 TRAJOPT_TERM_HD inline double contact_slip_value(const double* s, int row) { return s[kSlipScratch * (row / 3) + 6 + row % 3]; }
 TRAJOPT_TERM_HD inline double contact_slip_jacobian(const FrameData& c, const double* s, int row, int col) {
   const Column k = column(c, col);
-  if (k.s == 2) return 0.0;
-  const DeviceModelView& m = *c.model;
   const int sphere = row / 3, r = row % 3;
-  if (!m.ancestor[static_cast<size_t>(m.coord_link[k.l]) * m.K + m.contact_link[sphere]]) return 0.0;
   const double* o = s + kSlipScratch * sphere;
-  const double* P = o + 3 * k.s;            // P_i or P_{i-1}
+  double dP[3];
+  if (!sphere_point_derivative(c, k, sphere, o, dP)) return 0.0;
   const double* A = o + 9 + 9 * k.s;        // d r / d P or d r / d P_{i-1}
-  const double* a = ang(c, c.i - k.s, k.l);
-  const double* v = lin(c, c.i - k.s, k.l);
-  const double dP[3] = {cross(a, P, 0) + v[0], cross(a, P, 1) + v[1], cross(a, P, 2) + v[2]};
   return A[r] * dP[0] + A[3 + r] * dP[1] + A[6 + r] * dP[2];
 }
 
@@ -406,44 +424,26 @@ TRAJOPT_TERM_HD inline double contact_slip_jacobian(const FrameData& c, const do
 // d r / d P_{i-1} (3).
 constexpr int kSlipLimitScratch = 13;
 TRAJOPT_TERM_HD inline void slip_limit_prework(const FrameData& c, const DeviceTerm& t, double* s, int k) {
-  const DeviceModelView& m = *c.model;
   double* o = s + kSlipLimitScratch * k;
-  const int link = m.contact_link[k];
-  slip_centre(c, c.i, link, m.contact_p + 3 * k, o);
-  slip_centre(c, c.i - 1, link, m.contact_p + 3 * k, o + 3);
-  const V3 P = load3(o), Pp = load3(o + 3);
-  const DistanceSample g = terrain_distance(m, P);
-  const double eps = c.contact_smoothing, kL = c.contact_stiffness * t.p[0];
+  const SphereSlip q = sphere_slip(c, t.p[0], k, o);
   const double speed = t.p[1], es = 0.05 * speed, eta = 0.1 * speed;
-  const double d = m.contact_radius[k] - g.phi;
-  const double el = ::exp(-kL * eps * softplus(d / eps));  // exp(-lambda / L)
-  const double gl = 1.0 - el;
-  const V3 v = (P - Pp) / c.dt;
-  const M3 T = identity33() - outer(g.n, g.n);
-  const V3 vt = T * v;
-  const double u = ::sqrt(dot(vt, vt) + eta * eta);
+  const double u = ::sqrt(dot(q.vt, q.vt) + eta * eta);
   const double e = es * softplus((u - speed) / es);
-  o[6] = t.sw * gl * e;
-  // d r / d P = sqrt(w) (-e g'(d) dphi + g (d e / d v_t) d v_t / d P), d e / d v_t = logistic((u - s) / eps) v_t / u
-  // (as rows; d v_t / d P as in contact_slip); d r / d P_{i-1} = -sqrt(w) g (d e / d v_t) T / dt.
-  const double dg = el * kL * logistic(d / eps);
-  const V3 de = (logistic((u - speed) / es) / u) * vt;
-  const M3 dvt_dP = (T / c.dt - dot(g.n, v) * g.dn) - outer(g.n, transpose_times(g.dn, v));
-  store3(o + 7, t.sw * (gl * transpose_times(dvt_dP, de) - (e * dg) * g.dphi));
-  store3(o + 10, (-t.sw * gl / c.dt) * transpose_times(T, de));
+  o[6] = t.sw * q.gate * e;
+  // d r / d P = sqrt(w) (e d g / d P + g (d e / d v_t) d v_t / d P), d e / d v_t = logistic((u - s) / eps) v_t / u
+  // (as rows); d r / d P_{i-1} = -sqrt(w) g (d e / d v_t) T / dt.
+  const V3 de = (logistic((u - speed) / es) / u) * q.vt;
+  store3(o + 7, t.sw * (q.gate * transpose_times(q.dvt_dP, de) + e * q.dgate));
+  store3(o + 10, (-t.sw * q.gate / c.dt) * transpose_times(q.T, de));
 }
 TRAJOPT_TERM_HD inline double slip_limit_value(const double* s, int row) { return s[kSlipLimitScratch * row + 6]; }
 TRAJOPT_TERM_HD inline double slip_limit_jacobian(const FrameData& c, const double* s, int row, int col) {
   const Column k = column(c, col);
-  if (k.s == 2) return 0.0;
-  const DeviceModelView& m = *c.model;
-  if (!m.ancestor[static_cast<size_t>(m.coord_link[k.l]) * m.K + m.contact_link[row]]) return 0.0;
   const double* o = s + kSlipLimitScratch * row;
-  const double* P = o + 3 * k.s;            // P_i or P_{i-1}
+  double dP[3];
+  if (!sphere_point_derivative(c, k, row, o, dP)) return 0.0;
   const double* A = o + 7 + 3 * k.s;        // d r / d P or d r / d P_{i-1}
-  const double* a = ang(c, c.i - k.s, k.l);
-  const double* v = lin(c, c.i - k.s, k.l);
-  return A[0] * (cross(a, P, 0) + v[0]) + A[1] * (cross(a, P, 1) + v[1]) + A[2] * (cross(a, P, 2) + v[2]);
+  return A[0] * dP[0] + A[1] * dP[1] + A[2] * dP[2];
 }
 
 // ---- smoothness: (x_i - 2 x_{i-1} + x_{i-2}) / dt^2 [per s^2] ----
