@@ -45,6 +45,7 @@ SqpResult solve_sqp(SolverBackend& backend, const SqpOptions& o, const SqpCallba
   double gamma = o.initial_damping, mu = 0.0;
   Eigen::MatrixXd best_C = backend.iterate();
   PointValues best = v;
+  bool improved = false;  // an accepted iterate was better than the start
   const auto merit = [&](const PointValues& p) { return p.f + mu * p.c_l1; };
   const auto feasible = [&](const PointValues& p) { return p.c_inf / o.body_weight <= o.tol_constraint; };
   // Best iterate: feasible beats infeasible; then the lower merit.
@@ -171,6 +172,7 @@ SqpResult solve_sqp(SolverBackend& backend, const SqpOptions& o, const SqpCallba
     if (better(v, best)) {
       best = v;
       best_C = backend.iterate();
+      improved = true;
     }
     if (feasible(v) && std::abs(f_prev - v.f) / (1.0 + f_prev) <= o.tol_relative_decrease) {
       res.status = SqpStatus::Converged;
@@ -193,10 +195,14 @@ SqpResult solve_sqp(SolverBackend& backend, const SqpOptions& o, const SqpCallba
     res.message = "iteration limit reached with |C| " + fmt_g(v.c_inf / o.body_weight) + " of the body weight" +
                   (last_failure.empty() ? std::string() : "; the last step: " + last_failure);
   }
-  // A converged iterate is the answer; otherwise hand back the best one seen.
+  // A converged iterate is the answer; otherwise hand back the best one seen, and say so: the
+  // message above describes the last iterate. A solve whose every iterate was worse than its
+  // start (off the manifold, or above its merit) hands back the start unchanged, which a warm-
+  // started round at large weights does (docs/optimizer.md, Known limitations).
   if (res.status != SqpStatus::Converged && better(best, v)) {
     backend.set_iterate(best_C);
     v = best;
+    res.message += improved ? "; the best iterate seen is kept" : "; no iterate improved on the start, which is kept";
   }
   res.f = v.f;
   res.c_inf = v.c_inf;

@@ -486,6 +486,59 @@ TEST(SqpDriver, ARejectedLastStepIsTheIterationLimitWithItsReason) {
   EXPECT_NE(f.message.find("more damping did not help"), std::string::npos) << f.message;
 }
 
+// f(c) = (c - 1)^2 / 2 with a "constraint" that only the start c = 3 meets (violation |c - 3| N,
+// multipliers 0): every step lowers the merit, so the line search takes it, and every iterate
+// after the start is infeasible. At the iteration limit the driver hands back the start, the
+// best point it saw (feasible first), and its message says so rather than only describing the
+// last iterate.
+class LeavesTheManifoldBackend final : public SolverBackend {
+ public:
+  std::string name() const override { return "leaves-the-manifold"; }
+  void set_iterate(const Eigen::MatrixXd& C) override { c_ = C(0, 0); }
+  Eigen::MatrixXd iterate() const override { return Eigen::MatrixXd::Constant(1, 1, c_); }
+  PointValues evaluate() override { return at(c_); }
+  StepInfo compute_step(double gamma, double) override {
+    StepInfo s;
+    s.ok = true;
+    dc_ = -(c_ - 1.0) / (1.0 + gamma);
+    s.grad_dot_step = (c_ - 1.0) * dc_;
+    s.step_inf = std::abs(dc_);
+    s.stationarity = std::abs(c_ - 1.0);
+    s.model_decrease = -(s.grad_dot_step + 0.5 * dc_ * dc_);
+    return s;
+  }
+  PointValues trial(double alpha) override { return at(c_ + alpha * dc_); }
+  void accept(double alpha) override { c_ += alpha * dc_; }
+  std::vector<std::pair<std::string, double>> term_values() const override { return {}; }
+  BackendTimings timings() const override { return {}; }
+  void set_contact_params(const ContactParams&) override {}
+  void set_refinement(const RefinementSettings&) override {}
+
+ private:
+  static PointValues at(double c) { return {0.5 * (c - 1.0) * (c - 1.0), std::abs(c - 3.0), std::abs(c - 3.0), true}; }
+  double c_ = 3.0, dc_ = 0.0;
+};
+
+TEST(SqpDriver, SaysWhenNoIterateImprovedOnTheStart) {
+  SqpOptions o;
+  o.max_iterations = 4;
+  o.body_weight = 1.0;
+  o.tol_relative_decrease = 0.0;
+  o.tol_stationarity = 0.0;
+  LeavesTheManifoldBackend b;
+  const SqpResult r = solve_sqp(b, o, {});
+  EXPECT_EQ(r.status, SqpStatus::IterationLimit) << r.message;
+  EXPECT_GE(r.history.size(), 2u) << "steps were taken";
+  EXPECT_EQ(b.iterate()(0, 0), 3.0) << "the start is handed back";
+  EXPECT_EQ(r.f, 2.0);
+  EXPECT_NE(r.message.find("no iterate improved on the start, which is kept"), std::string::npos) << r.message;
+
+  ScriptedBackend improves({3});  // two accepted steps, then a rejected one: the best is the last accepted
+  o.max_iterations = 3;
+  const SqpResult s = solve_sqp(improves, o, {});
+  EXPECT_EQ(s.message.find("no iterate improved"), std::string::npos) << s.message;
+}
+
 TEST(SqpDriver, HandsItsRefinementSettingsToTheBackend) {
   SqpOptions o;
   o.max_iterations = 2;
