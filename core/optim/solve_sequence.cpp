@@ -102,6 +102,7 @@ SolveSequenceResult solve_sequence(Task& task, ProblemInputs in, const BackendFa
     res.history = std::move(history);  // the whole convergence history, stage after stage
     for (const SqpResult& st : cr.stages) res.history.insert(res.history.end(), st.history.begin(), st.history.end());
     summary.status = cr.final.status;
+    summary.message = cr.final.message;
     summary.iterations = cr.total_iterations;
     summary.objective = 2.0 * cr.final.f;
     summary.constraint_inf = cr.final.c_inf;

@@ -122,6 +122,7 @@ TEST(SolveSequence, RunsTheScheduleThenTheRoundsEachFromTheLastSolvesFrames) {
     ASSERT_EQ(s.excess.size(), 1u);  // joint_limit, the one augmented objective
     EXPECT_EQ(s.excess[0].type, "joint_limit");
     EXPECT_GE(s.excess[0].value, 0.0);
+    EXPECT_FALSE(s.message.empty()) << "each solve says how it ended";
   }
   EXPECT_EQ(r.result.iterations, iterations);
   // The history holds every solve's accepted iterations (a rejected step counts as an iteration).
