@@ -429,10 +429,14 @@ TEST(ThreadBudget, BoundsOpenMpOnTheCallingThreadAndRestoresIt) {
 }
 
 // A backend scripted to fail its KKT solve on chosen calls, on f(c) = (c - 1)^2 / 2 (no
-// constraints): the SQP driver's status when the last iteration ends on such a failure.
+// constraints): the SQP driver's status when the last iteration ends on such a failure. With
+// off_manifold, a "constraint" that only the start c = 3 meets (violation |c - 3| N, multipliers
+// 0): every step lowers the merit, so the line search takes it, and every later iterate is
+// infeasible.
 class ScriptedBackend final : public SolverBackend {
  public:
-  explicit ScriptedBackend(std::set<int> fail_on) : fail_on_(std::move(fail_on)) {}
+  explicit ScriptedBackend(std::set<int> fail_on, bool off_manifold = false)
+      : fail_on_(std::move(fail_on)), off_manifold_(off_manifold) {}
   std::string name() const override { return "scripted"; }
   void set_iterate(const Eigen::MatrixXd& C) override { c_ = C(0, 0); }
   Eigen::MatrixXd iterate() const override { return Eigen::MatrixXd::Constant(1, 1, c_); }
@@ -460,8 +464,12 @@ class ScriptedBackend final : public SolverBackend {
   RefinementSettings refinement;  // what the driver handed over
 
  private:
-  static PointValues at(double c) { return {0.5 * (c - 1.0) * (c - 1.0), 0.0, 0.0, true}; }
+  [[nodiscard]] PointValues at(double c) const {
+    const double v = off_manifold_ ? std::abs(c - 3.0) : 0.0;
+    return {0.5 * (c - 1.0) * (c - 1.0), v, v, true};
+  }
   std::set<int> fail_on_;
+  bool off_manifold_;
   int calls_ = 0;
   double c_ = 3.0, dc_ = 0.0;
 };
@@ -486,46 +494,16 @@ TEST(SqpDriver, ARejectedLastStepIsTheIterationLimitWithItsReason) {
   EXPECT_NE(f.message.find("more damping did not help"), std::string::npos) << f.message;
 }
 
-// f(c) = (c - 1)^2 / 2 with a "constraint" that only the start c = 3 meets (violation |c - 3| N,
-// multipliers 0): every step lowers the merit, so the line search takes it, and every iterate
-// after the start is infeasible. At the iteration limit the driver hands back the start, the
-// best point it saw (feasible first), and its message says so rather than only describing the
-// last iterate.
-class LeavesTheManifoldBackend final : public SolverBackend {
- public:
-  std::string name() const override { return "leaves-the-manifold"; }
-  void set_iterate(const Eigen::MatrixXd& C) override { c_ = C(0, 0); }
-  Eigen::MatrixXd iterate() const override { return Eigen::MatrixXd::Constant(1, 1, c_); }
-  PointValues evaluate() override { return at(c_); }
-  StepInfo compute_step(double gamma, double) override {
-    StepInfo s;
-    s.ok = true;
-    dc_ = -(c_ - 1.0) / (1.0 + gamma);
-    s.grad_dot_step = (c_ - 1.0) * dc_;
-    s.step_inf = std::abs(dc_);
-    s.stationarity = std::abs(c_ - 1.0);
-    s.model_decrease = -(s.grad_dot_step + 0.5 * dc_ * dc_);
-    return s;
-  }
-  PointValues trial(double alpha) override { return at(c_ + alpha * dc_); }
-  void accept(double alpha) override { c_ += alpha * dc_; }
-  std::vector<std::pair<std::string, double>> term_values() const override { return {}; }
-  BackendTimings timings() const override { return {}; }
-  void set_contact_params(const ContactParams&) override {}
-  void set_refinement(const RefinementSettings&) override {}
-
- private:
-  static PointValues at(double c) { return {0.5 * (c - 1.0) * (c - 1.0), std::abs(c - 3.0), std::abs(c - 3.0), true}; }
-  double c_ = 3.0, dc_ = 0.0;
-};
-
+// Every iterate after the start off the manifold: at the iteration limit the driver hands back
+// the start, the best point it saw (feasible first), and its message says so rather than only
+// describing the last iterate.
 TEST(SqpDriver, SaysWhenNoIterateImprovedOnTheStart) {
   SqpOptions o;
   o.max_iterations = 4;
   o.body_weight = 1.0;
   o.tol_relative_decrease = 0.0;
   o.tol_stationarity = 0.0;
-  LeavesTheManifoldBackend b;
+  ScriptedBackend b({}, true);
   const SqpResult r = solve_sqp(b, o, {});
   EXPECT_EQ(r.status, SqpStatus::IterationLimit) << r.message;
   EXPECT_GE(r.history.size(), 2u) << "steps were taken";
