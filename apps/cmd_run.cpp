@@ -155,7 +155,7 @@ int run_one(const std::string& path, const RunContext& rc) {
   ev.on_solve_end = [&](const SolveSummary& s) {
     spdlog::debug("{}solve {} ended after {} iterations: {}", prefix, s.index + 1, s.iterations, s.message);
     if (s.excess.empty()) return;
-    if (s.message.find("no iterate improved") != std::string::npos)
+    if (s.start_kept)
       spdlog::warn("{}solve {} changed nothing: {}", prefix, s.index + 1, s.message);
     std::string worst;
     for (const ObjectiveValue& e : s.excess)

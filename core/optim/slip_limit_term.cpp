@@ -39,7 +39,7 @@ class SlipLimitTerm final : public ResidualTerm {
   void evaluate(const FrameContext& c, Eigen::Ref<Eigen::VectorXd> r, Eigen::Ref<Eigen::MatrixXd> J,
                 bool derivatives) const override {
     const int n = c.n();
-    const double dt = c.dt(), es = kExcessSmoothing * speed_, eta = kSpeedFloor * speed_;
+    const double dt = c.dt(), es = kSlipLimitSmoothing * speed_, eta = kSlipLimitSpeedFloor * speed_;
     if (derivatives) J.setZero();
     for (int k = 0; k < spheres_; ++k) {
       const ContactSphere& s = c.model.contacts[static_cast<size_t>(k)];
@@ -67,8 +67,6 @@ class SlipLimitTerm final : public ResidualTerm {
   }
 
  private:
-  static constexpr double kExcessSmoothing = 0.05;  // eps / s, as the limit terms
-  static constexpr double kSpeedFloor = 0.1;        // eta / s
   double w_, sw_, load_, speed_;
   int spheres_;
 };

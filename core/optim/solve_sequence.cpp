@@ -103,6 +103,7 @@ SolveSequenceResult solve_sequence(Task& task, ProblemInputs in, const BackendFa
     for (const SqpResult& st : cr.stages) res.history.insert(res.history.end(), st.history.begin(), st.history.end());
     summary.status = cr.final.status;
     summary.message = cr.final.message;
+    summary.start_kept = cr.final.start_kept;
     summary.iterations = cr.total_iterations;
     summary.objective = 2.0 * cr.final.f;
     summary.constraint_inf = cr.final.c_inf;

@@ -42,6 +42,7 @@ struct SolveSummary {                 // one solve of the sequence
   int restarted_from = -1;            // a round restarted from this earlier solve (-1: from the last)
   SqpStatus status = SqpStatus::Failed;
   std::string message;                // the SQP's account of how it ended
+  bool start_kept = false;            // the solve handed back its start: it changed nothing
   int iterations = 0;
   double objective = 0.0;             // sum |r|^2 at its end (2 f, as logged)
   double constraint_inf = 0.0;        // |C|_inf at its end [N]

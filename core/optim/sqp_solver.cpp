@@ -202,6 +202,7 @@ SqpResult solve_sqp(SolverBackend& backend, const SqpOptions& o, const SqpCallba
   if (res.status != SqpStatus::Converged && better(best, v)) {
     backend.set_iterate(best_C);
     v = best;
+    res.start_kept = !improved;
     res.message += improved ? "; the best iterate seen is kept" : "; no iterate improved on the start, which is kept";
   }
   res.f = v.f;

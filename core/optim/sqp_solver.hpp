@@ -44,6 +44,7 @@ enum class SqpStatus { Converged, IterationLimit, Stalled, Interrupted, Failed }
 struct SqpResult {
   SqpStatus status = SqpStatus::Failed;
   std::string message;                  // what converged or what stalled
+  bool start_kept = false;              // no iterate improved on the start, which is handed back
   int iterations = 0;
   double f = 0.0, c_inf = 0.0;          // of the best iterate
   std::vector<IterationRecord> history;

@@ -26,6 +26,12 @@ enum class TermType {  // new types go last (tests/gpu/test_device_evaluation.cp
   SlipLimit,    // rows: spheres, the first of the dynamics model's contact spheres (as ContactSlip)
 };
 
+// slip_limit's smoothing of its excess and floor under the speed, as fractions of the allowed
+// speed s (eps = 0.05 s as the limit terms smooth theirs; eta = 0.1 s keeps |v_t| differentiable
+// at 0); one definition for both backends.
+inline constexpr double kSlipLimitSmoothing = 0.05;
+inline constexpr double kSlipLimitSpeedFloor = 0.1;
+
 struct TermSpec {
   TermType type = TermType::Torque;
   double weight = 0.0;                                  // w; residuals carry sqrt(w)

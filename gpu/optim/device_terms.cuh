@@ -426,7 +426,7 @@ constexpr int kSlipLimitScratch = 13;
 TRAJOPT_TERM_HD inline void slip_limit_prework(const FrameData& c, const DeviceTerm& t, double* s, int k) {
   double* o = s + kSlipLimitScratch * k;
   const SphereSlip q = sphere_slip(c, t.p[0], k, o);
-  const double speed = t.p[1], es = 0.05 * speed, eta = 0.1 * speed;
+  const double speed = t.p[1], es = kSlipLimitSmoothing * speed, eta = kSlipLimitSpeedFloor * speed;
   const double u = ::sqrt(dot(q.vt, q.vt) + eta * eta);
   const double e = es * softplus((u - speed) / es);
   o[6] = t.sw * q.gate * e;

@@ -510,11 +510,13 @@ TEST(SqpDriver, SaysWhenNoIterateImprovedOnTheStart) {
   EXPECT_EQ(b.iterate()(0, 0), 3.0) << "the start is handed back";
   EXPECT_EQ(r.f, 2.0);
   EXPECT_NE(r.message.find("no iterate improved on the start, which is kept"), std::string::npos) << r.message;
+  EXPECT_TRUE(r.start_kept);
 
   ScriptedBackend improves({3});  // two accepted steps, then a rejected one: the best is the last accepted
   o.max_iterations = 3;
   const SqpResult s = solve_sqp(improves, o, {});
   EXPECT_EQ(s.message.find("no iterate improved"), std::string::npos) << s.message;
+  EXPECT_FALSE(s.start_kept);
 }
 
 TEST(SqpDriver, HandsItsRefinementSettingsToTheBackend) {
