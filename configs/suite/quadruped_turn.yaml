@@ -26,9 +26,15 @@ objectives:
   - {type: root_velocity, weight: 50, velocity: [0, 0, 0], yaw_rate_deg: 32.73}   # stay put and turn 90 deg in 3 s: 90 / (3 - 0.25) deg/s after the 0.5 s start-up ramp (docs/task-format.md)
   - {type: root_height, weight: 100, height: 0.326550952}
   - {type: upright, weight: 10}
-  - {type: torque_limit, weight: 10}
   - {type: smoothness, weight: 1.0e-6}
   - {type: root_wrench, weight: 10}                       # every frame in balance, not only on average (docs/results.md)
-  # Stance feet that stick: the slip priced ever more strongly, each solve from the last motion
-  # (a cold solve at 3e7 ends in a worse local minimum; docs/results.md, "Weight schedules").
-  - {type: contact_slip, schedule: [1.0e5, 1.0e6, 3.0e6, 1.0e7, 3.0e7]}
+  # The limits and the slip as constraints (docs/optimizer.md, "Augmented objectives"): weights
+  # raised over four solves, then up to 14 multiplier rounds on the torque, joint-limit and slip
+  # excess (slip_limit: tangential speed of a loaded foot beyond 2.5 cm/s); contact_slip shapes
+  # the stance early on. A slip schedule alone to 3e7 left 0.22 m/s and 1.12 of the torque limit
+  # (docs/results.md, "The quadruped's turn with slip as a constraint").
+  - {type: torque_limit, schedule: [10, 100, 1.0e3, 1.0e4], augmented: true}
+  - {type: joint_limit, schedule: [10, 100, 1.0e3, 1.0e4], augmented: true}
+  - {type: contact_slip, schedule: [1.0e3, 1.0e4, 1.0e5, 1.0e5]}
+  - {type: slip_limit, schedule: [1.0e3, 1.0e4, 1.0e5, 1.0e6], augmented: true}
+solver: {augmented_rounds: 14}
