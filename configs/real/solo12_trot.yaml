@@ -34,9 +34,13 @@ objectives:
   - {type: heading, weight: 10, yaw: 0}
   - {type: smoothness, weight: 1.0e-5}
   - {type: root_wrench, weight: 10}
-  - {type: torque_limit, weight: 10}
-  # Stance feet that stick: the slip priced ever more strongly, each solve from the last motion
-  # (docs/results.md, "Weight schedules").
-  # Ending at 1e7: with the regularization that shrinks for large multipliers (session 10) the
-  # schedule's old last weight, 3e6, left 0.81 m/s of slip.
-  - {type: contact_slip, schedule: [1.0e4, 1.0e5, 1.0e6, 1.0e7]}
+  # The limits and the slip as constraints (docs/optimizer.md, "Augmented objectives"): weights
+  # raised over four solves, then up to 14 multiplier rounds on the torque, joint-limit and slip
+  # excess (slip_limit: tangential speed of a loaded foot beyond 2.5 cm/s); contact_slip shapes
+  # the stance early on. contact_slip scheduled alone to 1e7 left 0.60 m/s of slip and 12 mm of
+  # penetration once warm starts were lifted once (docs/results.md).
+  - {type: torque_limit, schedule: [10, 100, 1.0e3, 1.0e4], augmented: true}
+  - {type: joint_limit, schedule: [10, 100, 1.0e3, 1.0e4], augmented: true}
+  - {type: contact_slip, schedule: [1.0e3, 1.0e4, 1.0e5, 1.0e5]}
+  - {type: slip_limit, schedule: [1.0e3, 1.0e4, 1.0e5, 1.0e6], augmented: true}
+solver: {augmented_rounds: 14}
