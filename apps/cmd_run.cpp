@@ -145,7 +145,10 @@ int run_one(const std::string& path, const RunContext& rc) {
     else
       spdlog::info("{}multiplier round {}/{}, solve {}/{}{}: {}", prefix, s.index + 1 - weight_solves, solves - weight_solves,
                    s.index + 1, solves,
-                   s.restarted_from >= 0 ? fmt::format(" (from solve {}, whose limits are met best)", s.restarted_from + 1) : "",
+                   s.restarted_from < 0 ? std::string()
+                   : s.at_kept_weights
+                       ? fmt::format(" (from solve {} at its weights, with its own multiplier update: the last round changed nothing)", s.restarted_from + 1)
+                       : fmt::format(" (from solve {}, whose limits are met best)", s.restarted_from + 1),
                    weights);
   };
   ev.on_stage = [&](int s, int stages, const ContactParams& cp) {
@@ -163,6 +166,7 @@ int run_one(const std::string& path, const RunContext& rc) {
     spdlog::info("{}worst excess after solve {}: {}", prefix, s.index + 1, worst);
   };
   ev.on_settled = [&] { spdlog::info("{}every augmented excess below {:g}: no more rounds", prefix, kExcessTolerance); };
+  ev.on_rounds_stalled = [&] { spdlog::info("{}two rounds in a row changed nothing: no more rounds", prefix); };
   ev.on_keep_earlier = [&](int kept, int last) {
     spdlog::info("{}keeping solve {} of {}: its limits are met best (multiplier rounds)", prefix, kept + 1, last + 1);
   };
@@ -183,6 +187,7 @@ int run_one(const std::string& path, const RunContext& rc) {
                            {"status", to_string(s.status)}, {"iterations", s.iterations}, {"objective", s.objective}});
     for (const ObjectiveValue& e : s.excess) stages_json.back()["excess"][objective_key(setup.task, e.objective)] = e.value;
     if (s.restarted_from >= 0) stages_json.back()["restarted_from"] = s.restarted_from + 1;
+    if (s.at_kept_weights) stages_json.back()["at_kept_weights"] = true;
   }
   nlohmann::json info{{"backend", seq.backend->name()},
                       {"device", device_name},

@@ -26,8 +26,16 @@ struct Kept {
   NamedValues terms;
   SqpResult final;
   std::vector<double> excess;
+  std::vector<double> weights;                 // every objective's weight in that solve
+  ProblemEvaluation at;                        // its end, evaluated (for its multiplier update)
   std::unique_ptr<TrajectoryProblem> problem;  // the problem it solved (its weights and offsets)
 };
+
+std::vector<double> objective_weights(const Task& task) {
+  std::vector<double> w;
+  for (const ObjectiveSpec& o : task.objectives) w.push_back(o.weight);
+  return w;
+}
 
 }  // namespace
 
@@ -50,8 +58,18 @@ SolveSequenceResult solve_sequence(Task& task, ProblemInputs in, const BackendFa
   std::vector<double> excess_now, excess_before, excess_reference;
   Kept kept;
   int last_solve = 0, restart_from = -1;
+  bool retry = false;  // this round is the kept solve's plain multiplier step, after one that changed nothing
   for (int w = 0; w < solves; ++w) {
     if (w > 0) {
+      // A round that changed nothing handed back its start: its weights were too high for its
+      // first steps to stay near the constraint manifold. The next round takes the step the
+      // raise skipped, the kept solve's own multiplier update at the kept solve's weights; when
+      // that changes nothing too, the rounds end.
+      const bool nothing = augmenting && out.solves.back().round && out.solves.back().start_kept;
+      if (nothing && retry) {
+        if (events.on_rounds_stalled) events.on_rounds_stalled();
+        break;
+      }
       // The same problem with the next weights and residual offsets, on a fresh backend from the
       // last solve's iterate. The contact smoothing is at its final value already.
       out.timings += out.backend->timings();
@@ -60,7 +78,13 @@ SolveSequenceResult solve_sequence(Task& task, ProblemInputs in, const BackendFa
       // A round after one that ended worse than the kept solve (or infeasible) restarts from it.
       const bool restart = augmenting && w > out.weight_solves && kept.solve >= 0 && kept.solve != w - 1;
       restart_from = restart ? kept.solve : -1;
-      if (restart) {
+      retry = restart && nothing;
+      if (retry) {
+        for (size_t k = 0; k < task.objectives.size(); ++k) task.objectives[k].weight = kept.weights[k];
+        in.warm_start_frames = kept.X;
+        in.residual_offset = next_residual_offset(*kept.problem, kept.at, task);
+        excess_now = kept.excess;
+      } else if (restart) {
         // Back to that solve's motion and the multipliers it was solved with, the weights of the
         // objectives whose excess did not fall raised (the augmented-Lagrangian rule when the
         // violation does not decrease: keep the multipliers, raise the penalty), judged against it.
@@ -87,6 +111,7 @@ SolveSequenceResult solve_sequence(Task& task, ProblemInputs in, const BackendFa
     summary.round = w >= out.weight_solves;
     summary.multipliers = in.residual_offset.size() > 0;
     summary.restarted_from = restart_from;
+    summary.at_kept_weights = retry;
     describe_weights(task, summary);
     if (events.on_solve_start) events.on_solve_start(summary, solves, out.weight_solves);
 
@@ -120,13 +145,17 @@ SolveSequenceResult solve_sequence(Task& task, ProblemInputs in, const BackendFa
       if (w + 1 >= out.weight_solves) {  // the schedule's last solve and every round are candidates
         if (excess_reference.empty()) excess_reference = excess_now;
         const double score = excess_score(excess_now, excess_reference);
-        if (cr.final.c_inf <= so.tol_constraint * so.body_weight && score < kept.score) {
+        // A solve that handed back its start is the motion it started from, no new candidate.
+        const bool new_motion = kept.solve < 0 || !cr.final.start_kept;
+        if (new_motion && cr.final.c_inf <= so.tol_constraint * so.body_weight && score < kept.score) {
           kept.solve = w;
           kept.score = score;
           kept.X = out.problem->spline.evaluate(out.backend->iterate());
           kept.terms = out.backend->term_values();
           kept.final = cr.final;
           kept.excess = excess_now;
+          kept.weights = objective_weights(task);
+          kept.at = at;
           kept.problem.reset();  // taken over when the next solve replaces the problem
         }
         settled = excess_settled(excess_now);

@@ -6,7 +6,9 @@
 // residual offsets and runs on a fresh backend warm-started from the last solve's frames. The
 // answer is the last solve, or, with multiplier rounds, the feasible solve whose limits are met
 // best (a later round can end worse than an earlier one). A round after one that did not improve
-// on that best solve starts from it again, with its multipliers and raised weights.
+// on that best solve starts from it again, with its multipliers and raised weights; a round after
+// one that changed nothing (its solve handed back its start) starts from it at its weights with
+// its own multiplier update instead, and when that changes nothing too the rounds end.
 //
 // Reads: the task's schedules, rounds and solver settings, the problem inputs, a backend factory
 // (so the sequence does not know the device). Writes: the task's scheduled and augmented weights
@@ -40,6 +42,7 @@ struct SolveSummary {                 // one solve of the sequence
   std::vector<ObjectiveValue> weights;  // of the scheduled and augmented objectives
   bool multipliers = false;           // residual offsets applied
   int restarted_from = -1;            // a round restarted from this earlier solve (-1: from the last)
+  bool at_kept_weights = false;       // ... at its weights with its own multiplier update (the last round changed nothing)
   SqpStatus status = SqpStatus::Failed;
   std::string message;                // the SQP's account of how it ended
   bool start_kept = false;            // the solve handed back its start: it changed nothing
@@ -57,6 +60,7 @@ struct SolveSequenceEvents {          // all optional, for the log
   std::function<void(int stage, int stages, const ContactParams&)> on_stage;
   std::function<void(const SolveSummary&)> on_solve_end;
   std::function<void()> on_settled;   // every augmented excess below kExcessTolerance
+  std::function<void()> on_rounds_stalled;  // two rounds in a row changed nothing: no more rounds
   std::function<void(int kept, int last)> on_keep_earlier;
 };
 

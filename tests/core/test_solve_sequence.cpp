@@ -239,6 +239,132 @@ TEST(SolveSequence, ARoundAfterAWorseOneRestartsFromTheBestSolve) {
   EXPECT_EQ(after.multipliers, r.solves[1].multipliers);
 }
 
+// A CPU backend whose every point but its start reports its largest constraint violation 1e6 N
+// higher, as a round at too large weights whose steps leave the manifold: no iterate improves on
+// the start, so its solve hands the start back and changes nothing. The l1 norm the merit reads
+// is left alone, so the line search still takes the steps, as it does where the objective's
+// decrease outweighs the merit's price of the violation.
+class StrayingBackend final : public SolverBackend {
+ public:
+  explicit StrayingBackend(const TrajectoryProblem& p) : inner_(p) {}
+  [[nodiscard]] std::string name() const override { return "straying"; }
+  void set_iterate(const Eigen::MatrixXd& C) override {
+    inner_.set_iterate(C);
+    moved_ = false;
+  }
+  [[nodiscard]] Eigen::MatrixXd iterate() const override { return inner_.iterate(); }
+  PointValues evaluate() override { return stray(inner_.evaluate(), moved_); }
+  StepInfo compute_step(double gamma, double delta) override { return inner_.compute_step(gamma, delta); }
+  PointValues trial(double alpha) override { return stray(inner_.trial(alpha), alpha > 0.0); }
+  void accept(double alpha) override {
+    inner_.accept(alpha);
+    moved_ = moved_ || alpha > 0.0;
+  }
+  [[nodiscard]] NamedValues term_values() const override { return inner_.term_values(); }
+  [[nodiscard]] BackendTimings timings() const override { return inner_.timings(); }
+  void set_contact_params(const ContactParams& cp) override { inner_.set_contact_params(cp); }
+  void set_refinement(const RefinementSettings& r) override { inner_.set_refinement(r); }
+
+ private:
+  static PointValues stray(PointValues v, bool moved) {
+    if (moved) v.c_inf += 1e6;
+    return v;
+  }
+  CpuBackend inner_;
+  bool moved_ = false;
+};
+
+// After a round that changed nothing, raising the weights again cannot help: the next round starts
+// from the kept solve at that solve's weights with its own multiplier update, and when
+// that changes nothing too the rounds end, short of the rounds asked for.
+TEST(SolveSequence, AfterARoundThatChangedNothingTheNextTakesTheKeptSolvesWeightsThenTheRoundsEnd) {
+  TaskSetup setup = make_setup(4);  // 2 solves of the schedule, up to 4 rounds
+  setup.task.solver.tol_constraint = 1e3;  // every solve counts as feasible; a straying iterate does not
+  Recorder rec;
+  std::vector<Eigen::MatrixXd> offsets;
+  int made = 0;
+  const BackendFactory stray_late = [&](const TrajectoryProblem& p) -> std::unique_ptr<SolverBackend> {
+    rec.start_points.push_back(p.C0);
+    rec.fixed.push_back(p.fixed);
+    offsets.push_back(p.residual_offset);
+    rec.problem = &p;
+    std::unique_ptr<SolverBackend> b;
+    if (made++ >= 3)  // the second round on
+      b = std::make_unique<StrayingBackend>(p);
+    else
+      b = std::make_unique<CpuBackend>(p);
+    rec.backend = b.get();
+    return b;
+  };
+  std::vector<Eigen::MatrixXd> end_points;
+  bool ended = false;
+  SolveSequenceEvents ev;
+  ev.on_solve_end = [&](const SolveSummary&) { end_points.push_back(rec.points()); };
+  ev.on_rounds_stalled = [&] { ended = true; };
+  const SolveSequenceResult r = solve_sequence(setup.task, setup.problem_inputs(), stray_late, options(setup), {1, 1.0}, {}, ev);
+  ASSERT_EQ(r.solves.size(), 5u) << "the fourth round is not run";
+  EXPECT_TRUE(ended);
+  const SolveSummary& nothing = r.solves[3];
+  const SolveSummary& retry = r.solves[4];
+  ASSERT_FALSE(r.solves[2].start_kept) << "the first round ran on an ordinary backend";
+  EXPECT_TRUE(nothing.start_kept);
+  EXPECT_FALSE(nothing.at_kept_weights);
+  EXPECT_TRUE(retry.start_kept);
+  ASSERT_TRUE(retry.at_kept_weights);
+  const int kept = retry.restarted_from;
+  ASSERT_GE(kept, 1);
+  ASSERT_LE(kept, 2);
+  EXPECT_EQ(r.kept_solve, kept) << "the rounds that changed nothing are not kept";
+  const auto k = static_cast<size_t>(kept);
+  // The kept solve's weight, below the one the round that changed nothing had raised it to.
+  EXPECT_DOUBLE_EQ(retry.weights.at(0).value, r.solves[k].weights.at(0).value);
+  EXPECT_LT(retry.weights.at(0).value, nothing.weights.at(0).value);
+  // From the kept solve's frames, with multipliers updated from its end (not those it was solved with).
+  EXPECT_LT(carried_difference(rec.start_points[4], rec.fixed[4], end_points[k]), 1e-8);
+  for (const size_t j : {k, k + 1}) {
+    ASSERT_EQ(offsets[4].rows(), offsets[j].rows());
+    ASSERT_EQ(offsets[4].cols(), offsets[j].cols());
+  }
+  EXPECT_GT((offsets[4] - offsets[k]).cwiseAbs().maxCoeff(), 0.0);
+  // The same update the round after the kept solve got, when that round's weights were the kept solve's.
+  if (r.solves[k + 1].weights.at(0).value == r.solves[k].weights.at(0).value) {
+    EXPECT_LT((offsets[4] - offsets[k + 1]).cwiseAbs().maxCoeff(), 1e-9 * (1.0 + offsets[4].cwiseAbs().maxCoeff()));
+  }
+}
+
+// Where only weights above the schedule's last make the solves stray, the round that raises them
+// past it changes nothing, the one after it runs at the kept solve's weights and gets on, and the
+// rounds go on to the number asked for (each round that raises the weights again changing nothing
+// and followed by one at the kept solve's weights).
+TEST(SolveSequence, ARoundAtTheKeptSolvesWeightsGetsOnAndTheRoundsGoOn) {
+  TaskSetup setup = make_setup(4);
+  setup.task.solver.tol_constraint = 1e3;
+  size_t limit = 0;
+  for (size_t k = 0; k < setup.task.objectives.size(); ++k)
+    if (setup.task.objectives[k].type == "joint_limit") limit = k;
+  const double cap = setup.task.objectives[limit].schedule.back();
+  const Task& task = setup.task;  // the sequence sets the weights on it before it builds each problem
+  const BackendFactory stray_above_cap = [&](const TrajectoryProblem& p) -> std::unique_ptr<SolverBackend> {
+    if (task.objectives[limit].weight > cap) return std::make_unique<StrayingBackend>(p);
+    return std::make_unique<CpuBackend>(p);
+  };
+  const SolveSequenceResult r = solve_sequence(setup.task, setup.problem_inputs(), stray_above_cap, options(setup), {1, 1.0});
+  int first_nothing = -1;
+  for (const SolveSummary& s : r.solves) {
+    EXPECT_EQ(s.start_kept, s.weights.at(0).value > cap) << "solve " << s.index << ": only those above the cap stray";
+    if (s.start_kept && first_nothing < 0) first_nothing = s.index;
+    if (s.index > 0 && r.solves[static_cast<size_t>(s.index - 1)].start_kept) {
+      EXPECT_TRUE(s.at_kept_weights) << "solve " << s.index;
+      EXPECT_LE(s.weights.at(0).value, cap);
+    }
+  }
+  ASSERT_GE(first_nothing, 3) << "a round raised the weight past the schedule's last";
+  const bool settled = r.solves.back().excess.at(0).value < kExcessTolerance;
+  if (!settled) {
+    EXPECT_EQ(r.solves.size(), 6u) << "every round asked for is run";
+  }
+}
+
 TEST(SolveSequence, WithoutScheduleOrRoundsIsOneSolve) {
   TaskSetup setup = make_setup(0);
   for (ObjectiveSpec& o : setup.task.objectives) {
