@@ -37,3 +37,9 @@ objectives:
   - {type: torque_limit, schedule: [10, 100, 1.0e3, 1.0e4], augmented: true}
   - {type: joint_limit, schedule: [10, 100, 1.0e3, 1.0e4], augmented: true}
   - {type: contact_slip, schedule: [1.0e4, 1.0e5, 1.0e6, 1.0e7]}
+  # The slip threshold as a constraint too, lightly weighted so that the limits keep their say
+  # (slip_limit: a loaded foot's tangential speed beyond 2.5 cm/s; docs/results.md, "Limits and
+  # slip as constraints on more tasks": 1e3 -> 1e6 with contact_slip held at 1e5 left the torque
+  # at 1.05 of the limit; contact_slip alone, one touchdown at 2.6 m/s).
+  - {type: slip_limit, schedule: [100, 1.0e3, 1.0e4, 1.0e5], augmented: true}
+solver: {augmented_rounds: 14}
