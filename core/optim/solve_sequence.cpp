@@ -79,18 +79,19 @@ SolveSequenceResult solve_sequence(Task& task, ProblemInputs in, const BackendFa
       const bool restart = augmenting && w > out.weight_solves && kept.solve >= 0 && kept.solve != w - 1;
       restart_from = restart ? kept.solve : -1;
       retry = restart && nothing;
-      if (retry) {
-        for (size_t k = 0; k < task.objectives.size(); ++k) task.objectives[k].weight = kept.weights[k];
-        in.warm_start_frames = kept.X;
-        in.residual_offset = next_residual_offset(*kept.problem, kept.at, task);
-        excess_now = kept.excess;
-      } else if (restart) {
-        // Back to that solve's motion and the multipliers it was solved with, the weights of the
-        // objectives whose excess did not fall raised (the augmented-Lagrangian rule when the
-        // violation does not decrease: keep the multipliers, raise the penalty), judged against it.
-        raise_stalled_weights(task, excess_now, kept.excess);
-        in.warm_start_frames = kept.X;
-        in.residual_offset = rescaled_residual_offset(*kept.problem, task);
+      if (restart) {
+        if (retry) {
+          // At the kept solve's weights, with the multiplier update of its own end.
+          for (size_t k = 0; k < task.objectives.size(); ++k) task.objectives[k].weight = kept.weights[k];
+          in.residual_offset = next_residual_offset(*kept.problem, kept.at, task);
+        } else {
+          // With the multipliers it was solved with, the weights of the objectives whose excess
+          // did not fall raised (the augmented-Lagrangian rule when the violation does not
+          // decrease: keep the multipliers, raise the penalty), judged against it.
+          raise_stalled_weights(task, excess_now, kept.excess);
+          in.residual_offset = rescaled_residual_offset(*kept.problem, task);
+        }
+        in.warm_start_frames = kept.X;  // back to that solve's motion
         excess_now = kept.excess;
       } else {
         in.warm_start_frames = out.problem->spline.evaluate(out.backend->iterate());

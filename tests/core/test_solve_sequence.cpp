@@ -177,14 +177,12 @@ TEST(SolveSequence, RunsTheScheduleThenTheRoundsEachFromTheLastSolvesFrames) {
     }
 }
 
-// A CPU backend whose answer is spoiled: iterate() hands back its control points shifted, as a
-// round that ends far worse than the one before would.
-class SpoiledBackend final : public SolverBackend {
+// A CPU backend behind the interface, every call passed on; the test backends below change a few.
+class CpuBackendWrapper : public SolverBackend {
  public:
-  SpoiledBackend(const TrajectoryProblem& p, double shift) : inner_(p), shift_(shift) {}
-  [[nodiscard]] std::string name() const override { return "spoiled"; }
+  explicit CpuBackendWrapper(const TrajectoryProblem& p) : inner_(p) {}
   void set_iterate(const Eigen::MatrixXd& C) override { inner_.set_iterate(C); }
-  [[nodiscard]] Eigen::MatrixXd iterate() const override { return inner_.iterate().array() + shift_; }
+  [[nodiscard]] Eigen::MatrixXd iterate() const override { return inner_.iterate(); }
   PointValues evaluate() override { return inner_.evaluate(); }
   StepInfo compute_step(double gamma, double delta) override { return inner_.compute_step(gamma, delta); }
   PointValues trial(double alpha) override { return inner_.trial(alpha); }
@@ -194,8 +192,19 @@ class SpoiledBackend final : public SolverBackend {
   void set_contact_params(const ContactParams& cp) override { inner_.set_contact_params(cp); }
   void set_refinement(const RefinementSettings& r) override { inner_.set_refinement(r); }
 
- private:
+ protected:
   CpuBackend inner_;
+};
+
+// A CPU backend whose answer is spoiled: iterate() hands back its control points shifted, as a
+// round that ends far worse than the one before would.
+class SpoiledBackend final : public CpuBackendWrapper {
+ public:
+  SpoiledBackend(const TrajectoryProblem& p, double shift) : CpuBackendWrapper(p), shift_(shift) {}
+  [[nodiscard]] std::string name() const override { return "spoiled"; }
+  [[nodiscard]] Eigen::MatrixXd iterate() const override { return inner_.iterate().array() + shift_; }
+
+ private:
   double shift_;
 };
 
@@ -244,33 +253,26 @@ TEST(SolveSequence, ARoundAfterAWorseOneRestartsFromTheBestSolve) {
 // the start, so its solve hands the start back and changes nothing. The l1 norm the merit reads
 // is left alone, so the line search still takes the steps, as it does where the objective's
 // decrease outweighs the merit's price of the violation.
-class StrayingBackend final : public SolverBackend {
+class StrayingBackend final : public CpuBackendWrapper {
  public:
-  explicit StrayingBackend(const TrajectoryProblem& p) : inner_(p) {}
+  explicit StrayingBackend(const TrajectoryProblem& p) : CpuBackendWrapper(p) {}
   [[nodiscard]] std::string name() const override { return "straying"; }
   void set_iterate(const Eigen::MatrixXd& C) override {
     inner_.set_iterate(C);
     moved_ = false;
   }
-  [[nodiscard]] Eigen::MatrixXd iterate() const override { return inner_.iterate(); }
   PointValues evaluate() override { return stray(inner_.evaluate(), moved_); }
-  StepInfo compute_step(double gamma, double delta) override { return inner_.compute_step(gamma, delta); }
   PointValues trial(double alpha) override { return stray(inner_.trial(alpha), alpha > 0.0); }
   void accept(double alpha) override {
     inner_.accept(alpha);
     moved_ = moved_ || alpha > 0.0;
   }
-  [[nodiscard]] NamedValues term_values() const override { return inner_.term_values(); }
-  [[nodiscard]] BackendTimings timings() const override { return inner_.timings(); }
-  void set_contact_params(const ContactParams& cp) override { inner_.set_contact_params(cp); }
-  void set_refinement(const RefinementSettings& r) override { inner_.set_refinement(r); }
 
  private:
   static PointValues stray(PointValues v, bool moved) {
     if (moved) v.c_inf += 1e6;
     return v;
   }
-  CpuBackend inner_;
   bool moved_ = false;
 };
 
