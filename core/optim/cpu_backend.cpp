@@ -44,8 +44,10 @@ StepInfo CpuBackend::compute_step(double gamma, double delta) {
     assemble_kkt(p_, eval_, gamma, delta, kkt_);
   } else {
     redamp_kkt(p_, assembled_gamma_, gamma, kkt_);
+    if (delta != assembled_delta_) reregularize_kkt(p_, delta, kkt_);
   }
   assembled_gamma_ = gamma;
+  assembled_delta_ = delta;
   timings_.assemble += since(t0);
   t0 = Clock::now();
   Eigen::VectorXd sol;

@@ -38,7 +38,8 @@ class CpuBackend final : public SolverBackend {
   ProblemEvaluation eval_, trial_eval_;
   KktSystem kkt_;
   BlockCyclicReduction bcr_;
-  double assembled_gamma_ = -1.0;
+  double assembled_gamma_ = -1.0;  // the damping and regularization K holds (-1: K is to assemble)
+  double assembled_delta_ = -1.0;
   RefinementSettings refinement_;
   BackendTimings timings_;
 };

@@ -173,6 +173,16 @@ void redamp_kkt(const TrajectoryProblem& p, double gamma_old, double gamma_new, 
   }
 }
 
+void reregularize_kkt(const TrajectoryProblem& p, double delta, KktSystem& out) {
+  const int n = p.n(), nc = p.nc(), nr = p.wrench_rows(), b = p.point_block(), Z = p.num_control_points();
+  if (nc == 0) return;
+  const bool per_frame = p.layout.form == ConstraintForm::PerFrame;
+  for (int j = 0; j < Z; ++j) {
+    const int filled = per_frame ? p.layout.owned[static_cast<size_t>(j)] * nr : nc;
+    out.K.diag(j / 4).block((j % 4) * b + n, (j % 4) * b + n, filled, filled).diagonal().setConstant(-delta);
+  }
+}
+
 void split_kkt_solution(const TrajectoryProblem& p, const Eigen::VectorXd& sol, Eigen::MatrixXd& dC, Eigen::MatrixXd& lambda) {
   const int n = p.n(), nc = p.nc(), Z = p.num_control_points(), b = p.point_block();
   dC.setZero(n, Z);

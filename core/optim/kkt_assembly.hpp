@@ -30,6 +30,10 @@ void assemble_kkt(const TrajectoryProblem& p, const ProblemEvaluation& e, double
 // Re-damps an assembled system in place: adds (gamma_new - gamma_old) D to the diagonal.
 void redamp_kkt(const TrajectoryProblem& p, double gamma_old, double gamma_new, KktSystem& out);
 
+// Sets the multiplier regularization of an assembled system in place: -delta on the diagonal of
+// every multiplier row a constraint fills (the pinned ones of empty slots and padding keep -1).
+void reregularize_kkt(const TrajectoryProblem& p, double delta, KktSystem& out);
+
 // Splits a KKT solution into control-point steps (n x Z) and multipliers (nc x Z).
 void split_kkt_solution(const TrajectoryProblem& p, const Eigen::VectorXd& sol, Eigen::MatrixXd& dC, Eigen::MatrixXd& lambda);
 

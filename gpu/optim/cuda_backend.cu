@@ -118,7 +118,8 @@ struct CudaBackend::Impl {
   DeviceBuffer<double> product, residual, correction, candidate;  // iterative refinement
   RefinementSettings refinement;
   cublasHandle_t blas = nullptr;
-  double assembled_gamma = -1.0;
+  double assembled_gamma = -1.0;  // the damping and regularization K holds (-1: K is to assemble)
+  double assembled_delta = -1.0;
   BackendTimings timings;
   std::vector<double> term_values;
   std::vector<std::string> term_names;
@@ -240,9 +241,11 @@ StepInfo CudaBackend::compute_step(double gamma, double delta) {
     TRAJOPT_CUDA_CHECK(cudaMemcpyAsync(d.rhs0.data(), d.kkt.rhs(), d.rhs0.size() * sizeof(double), cudaMemcpyDeviceToDevice, d.stream));
   } else {
     d.kkt.redamp(d.assembled_gamma, gamma, d.stream);
+    if (delta != d.assembled_delta) d.kkt.reregularize(delta, d.stream);
     TRAJOPT_CUDA_CHECK(cudaMemcpyAsync(d.kkt.rhs(), d.rhs0.data(), d.rhs0.size() * sizeof(double), cudaMemcpyDeviceToDevice, d.stream));
   }
   d.assembled_gamma = gamma;
+  d.assembled_delta = delta;
   TRAJOPT_CUDA_CHECK(cudaEventRecord(d.ev[1], d.stream));
   try {
     TRAJOPT_CUDA_CHECK(cudaEventSynchronize(d.ev[1]));  // so that the factorization's time is its own

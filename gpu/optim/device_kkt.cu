@@ -213,6 +213,17 @@ __global__ void redamp_kernel(Shape s, double dg, const double* __restrict__ dam
   k = __dadd_rn(k, __dmul_rn(dg, damping[idx]));
 }
 
+// K's diagonal entry of multiplier row r of control point j = -delta where a constraint fills it,
+// as reregularize_kkt (empty per-frame slots and padding keep their -1).
+__global__ void reregularize_kernel(Shape s, double delta, double* __restrict__ K) {
+  const int idx = static_cast<int>(blockIdx.x * blockDim.x + threadIdx.x);
+  if (idx >= s.nc * s.Z) return;
+  const int j = idx / s.nc, r = idx % s.nc;
+  if (s.per_frame && r / s.nr >= s.owned[j]) return;
+  const int R = (j % 4) * s.b + s.n + r;
+  K[static_cast<size_t>(j / 4) * s.B * s.B + static_cast<size_t>(R) * s.B + R] = -delta;
+}
+
 // sol (interleaved [dc_j; lambda_j], padding last) -> dC (n x Z), lambda (nc x Z) and x = [dc; 0].
 __global__ void split_kernel(Shape s, const double* __restrict__ sol, double* __restrict__ dC,
                              double* __restrict__ lambda, double* __restrict__ x) {
@@ -424,6 +435,14 @@ void DeviceKkt::redamp(double gamma_old, double gamma_new, void* stream) {
   Impl& s = *impl_;
   redamp_kernel<<<blocks_for(static_cast<long>(s.n) * s.Z), kThreads, 0, static_cast<cudaStream_t>(stream)>>>(
       s.shape(), gamma_new - gamma_old, s.damping.data(), s.K.data());
+  TRAJOPT_CUDA_CHECK_LAUNCH();
+}
+
+void DeviceKkt::reregularize(double delta, void* stream) {
+  Impl& s = *impl_;
+  if (s.nc == 0) return;
+  reregularize_kernel<<<blocks_for(static_cast<long>(s.nc) * s.Z), kThreads, 0, static_cast<cudaStream_t>(stream)>>>(
+      s.shape(), delta, s.K.data());
   TRAJOPT_CUDA_CHECK_LAUNCH();
 }
 

@@ -4,6 +4,7 @@
 //   assemble     K = [H + gamma D, A^T; A, -delta I] (interleaved, SBT(4 b) compact), rhs = -[b; C],
 //                b = S^T J^T r, D = max(diag H, 1e-8), boundary and padding points pinned;
 //   redamp       K += (gamma_new - gamma_old) D on the free control points' diagonal;
+//   reregularize -delta on the filled multiplier rows' diagonal (as reregularize_kkt);
 //   finish_step  after the BCR solved rhs in place: dC (n x Z), lambda (nc x Z), b^T dc, |dc|_inf,
 //                |lambda|_inf, |(H + gamma D) dc|_inf and -(b^T dc + 1/2 dc^T H dc).
 // Layouts are the CPU's (gpu_contract): r m x F, Jr per frame m x 3n, D_{i,s} n x n, Cg nc x Z, all
@@ -41,6 +42,8 @@ class DeviceKkt {
                 double delta, void* stream = nullptr);
   // Re-damps the assembled K in place (K must still hold the assembled matrix).
   void redamp(double gamma_old, double gamma_new, void* stream = nullptr);
+  // Sets the multiplier regularization of the assembled K in place to delta.
+  void reregularize(double delta, void* stream = nullptr);
 
   // The system for the BCR: K in SbtMatrix compact storage (blocks() diagonal blocks of
   // block_size() squared, then the sub-diagonal ones) and rhs (blocks() * block_size()).

@@ -14,6 +14,7 @@
 
 #include "core/linalg/block_cyclic_reduction.hpp"
 #include "core/linalg/iterative_refinement.hpp"
+#include "core/optim/cpu_backend.hpp"
 #include "core/optim/kkt_assembly.hpp"
 #include "core/optim/problem_builder.hpp"
 #include "core/optim/problem_evaluation.hpp"
@@ -699,6 +700,12 @@ TEST(GalerkinConstraints, AreTheBasisProjectionOfTheRootWrench) {
 
 class KktTest : public ::testing::TestWithParam<std::tuple<bool, ConstraintForm>> {};
 
+Eigen::MatrixXd assemble_dense(const TrajectoryProblem& p, const ProblemEvaluation& e, double gamma, double delta) {
+  KktSystem k;
+  assemble_kkt(p, e, gamma, delta, k);
+  return k.K.to_dense();
+}
+
 TEST_P(KktTest, AssembledBlocksMatchFiniteDifferencesAndBcrMatchesDenseLu) {
   auto sp = make_small_problem(std::get<0>(GetParam()), false, std::get<1>(GetParam()));
   const TrajectoryProblem& p = sp->problem;
@@ -774,6 +781,38 @@ TEST_P(KktTest, AssembledBlocksMatchFiniteDifferencesAndBcrMatchesDenseLu) {
       EXPECT_EQ(r.steps, 0) << "refined a solve already within " << tol;
     }
   }
+}
+
+// An assembled system re-damped and given a new multiplier regularization in place is, entry for
+// entry, the system assembled at the new damping and regularization; and CpuBackend asked for a
+// second step at a new delta between two evaluations solves that system, not the first one's
+// (until 2026-12-18 a re-solve only re-damped, and kept the first call's delta).
+TEST_P(KktTest, RedampedAndReregularizedInPlaceIsTheSystemAssembledSo) {
+  auto sp = make_small_problem(std::get<0>(GetParam()), false, std::get<1>(GetParam()));
+  const TrajectoryProblem& p = sp->problem;
+  ASSERT_GT(p.nc(), 0);
+  ProblemEvaluation e;
+  evaluate_problem(p, sp->C, e, true);
+  KktSystem in_place, fresh;
+  assemble_kkt(p, e, 1e-3, 1e-9, in_place);
+  redamp_kkt(p, 1e-3, 4e-3, in_place);
+  reregularize_kkt(p, 2.5e-14, in_place);
+  assemble_kkt(p, e, 4e-3, 2.5e-14, fresh);
+  const Eigen::MatrixXd Ki = in_place.K.to_dense(), Kf = fresh.K.to_dense();
+  EXPECT_LE((Ki - Kf).cwiseAbs().maxCoeff(), 1e-14 * Kf.cwiseAbs().maxCoeff());
+  EXPECT_NE((Ki - assemble_dense(p, e, 4e-3, 1e-9)).cwiseAbs().maxCoeff(), 0.0) << "delta changes nothing: the test shows nothing";
+  EXPECT_EQ(in_place.rhs, fresh.rhs);
+
+  CpuBackend twice(p), once(p);
+  twice.set_iterate(sp->C);
+  once.set_iterate(sp->C);
+  twice.evaluate();
+  once.evaluate();
+  ASSERT_TRUE(twice.compute_step(1e-3, 1e-6).ok);
+  const StepInfo a = twice.compute_step(1e-3, 1e-12), b = once.compute_step(1e-3, 1e-12);
+  ASSERT_TRUE(a.ok && b.ok);
+  EXPECT_NEAR(a.lambda_inf, b.lambda_inf, 1e-9 * b.lambda_inf);
+  EXPECT_LE((twice.step() - once.step()).cwiseAbs().maxCoeff(), 1e-9 * once.step().cwiseAbs().maxCoeff());
 }
 
 INSTANTIATE_TEST_SUITE_P(Forms, KktTest,

@@ -1,7 +1,7 @@
 // DeviceKkt against the CPU: on real problems (the shipped configs that need no ../shared, and a
 // small fixed-base one for nc = 0 with a final state) at a perturbed iterate, the CPU's
 // evaluation is uploaded and the device's K, rhs, gradient and damping are compared with
-// assemble_kkt, then with redamp_kkt, and finish_step on the CPU's KKT solution with
+// assemble_kkt, then with redamp_kkt and reregularize_kkt, and finish_step on the CPU's KKT solution with
 // split_kkt_solution and CpuBackend's StepInfo. Every tolerance is 1e-12 relative to the
 // rounding scale of the quantity (stated where it is computed).
 #include <gtest/gtest.h>
@@ -246,6 +246,18 @@ TEST_P(DeviceKktTest, MatchesCpuAssemblyRedampingAndStep) {
   EXPECT_LE(k2.h, kTol);
   EXPECT_LE(k2.a, kTol);
   EXPECT_EQ(k2.lam, 0.0);
+
+  // A new multiplier regularization, both sides (a re-solve at a new delta between two
+  // evaluations), and back.
+  for (const double d : {0.37 * delta, delta}) {
+    reregularize_kkt(p, d, cpu);
+    dk.reregularize(d);
+    const KError k3 = compare_k(p, cpu, download(dk.K(), cpu.K.data_size()));
+    std::cout << GetParam() << ": reregularized at " << d << ": H " << k3.h << ", A " << k3.a << ", lambda " << k3.lam << "\n";
+    EXPECT_LE(k3.h, kTol);
+    EXPECT_LE(k3.a, kTol);
+    EXPECT_EQ(k3.lam, 0.0);
+  }
 
   // The step: CpuBackend at gamma2 (it assembles afresh), and the same solve here for its solution.
   CpuBackend backend(p);
