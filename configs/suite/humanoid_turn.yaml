@@ -21,6 +21,13 @@ robot:
 horizon: {duration: 3.0, dt: 0.01, frames_per_span: 2}
 contacts:
   links: [L_foot, R_foot]
+
+# 64.8 kg on a few spheres of one foot at a time: at the default stiffness (2e4 N/m, about m g / k
+# of sinking) a loaded foot sank 17.9 mm; 1e5 N/m keeps it within 8.1 mm (docs/task-format.md,
+# environment.contact; docs/results.md, "The humanoid's turn", 2026-12-18).
+environment:
+  contact: {stiffness: 1.0e5}
+
 expect: {final_yaw_deg: 90, yaw_tolerance_deg: 10, max_distance: 0.1}   # checked by trajopt report and the suite
 
 objectives:
@@ -29,6 +36,14 @@ objectives:
   - {type: root_height, weight: 100, height: 0.98}
   - {type: upright, weight: 20}
   - {type: nominal_pose, weight: 0.1}
-  - {type: torque_limit, weight: 10}
   - {type: smoothness, weight: 1.0e-6}
   - {type: root_wrench, weight: 10}                       # every frame in balance, not only on average (docs/results.md)
+  # The limits and the slip as constraints (docs/optimizer.md, "Augmented objectives"): weights
+  # raised over four solves, then up to 14 multiplier rounds on the torque, joint-limit and slip
+  # excess (slip_limit: tangential speed of a loaded foot beyond 2.5 cm/s); contact_slip shapes
+  # the stance early on. With torque_limit 10 alone the turn slid 1.06 m/s and sank 12.2 mm.
+  - {type: torque_limit, schedule: [10, 100, 1.0e3, 1.0e4], augmented: true}
+  - {type: joint_limit, schedule: [10, 100, 1.0e3, 1.0e4], augmented: true}
+  - {type: contact_slip, schedule: [1.0e3, 1.0e4, 1.0e5, 1.0e5]}
+  - {type: slip_limit, schedule: [1.0e3, 1.0e4, 1.0e5, 1.0e6], augmented: true}
+solver: {augmented_rounds: 14}
