@@ -23,8 +23,8 @@ contacts:
   links: [L_foot, R_foot]
 
 # 64.8 kg on a few spheres of one foot at a time: at the default stiffness (2e4 N/m, about m g / k
-# of sinking) a loaded foot sank 17.9 mm; 1e5 N/m keeps it within 8.1 mm (docs/task-format.md,
-# environment.contact; docs/results.md, "The humanoid's turn", 2026-12-18).
+# of sinking) a loaded foot sank 17.9 mm; at 1e5 N/m 6.2 mm in the suite (docs/task-format.md,
+# environment.contact; docs/results.md, session 14, "... and the humanoid's turn").
 environment:
   contact: {stiffness: 1.0e5}
 
