@@ -56,7 +56,9 @@ class SolverBackend {
   [[nodiscard]] virtual Eigen::MatrixXd iterate() const = 0;
   // Evaluates the current iterate with derivatives (for the next step).
   virtual PointValues evaluate() = 0;
-  // Builds and solves the KKT system at the last evaluate() with damping gamma.
+  // Builds and solves the KKT system at the last evaluate() with damping gamma and multiplier
+  // regularization delta; called again before the next evaluate(), it may reuse the assembled
+  // system but solves it at the new gamma and delta.
   virtual StepInfo compute_step(double gamma, double delta) = 0;
   // Values at iterate + alpha * step (no derivatives).
   virtual PointValues trial(double alpha) = 0;
