@@ -46,7 +46,9 @@ nlohmann::json history_json(const SqpResult& r) {
   for (const IterationRecord& it : r.history)
     h.push_back({{"iteration", it.iteration}, {"objective", 2.0 * it.f}, {"constraint_inf", it.c_inf},
                  {"merit", it.merit}, {"step_inf", it.step_inf}, {"alpha", it.alpha}, {"damping", it.damping},
-                 {"stationarity", it.stationarity}, {"ratio", it.ratio}, {"seconds", it.seconds}});
+                 {"stationarity", it.stationarity}, {"ratio", it.ratio}, {"seconds", it.seconds},
+                 {"merit_decrease", {{"objective", {it.objective_actual, it.objective_model}},
+                                     {"constraints", {it.constraints_actual, it.constraints_model}}}}});
   return h;
 }
 
@@ -119,6 +121,8 @@ int run_one(const std::string& path, const RunContext& rc) {
     spdlog::info("{}iter {:4d}  objective {:.6e}  |C| {:.3e} ({:.2e} mg)  step {:.2e}  alpha {:.3f}  damping {:.1e}  ratio {:+.2f}  {:.2f} s",
                  prefix, it.iteration, 2.0 * it.f, it.c_inf, it.c_inf / body_weight, it.step_inf, it.alpha, it.damping,
                  it.ratio, it.seconds);
+    spdlog::debug("{}          merit decrease, actual / model: objective {:.4e} / {:.4e}, constraints {:.4e} / {:.4e}", prefix,
+                  it.objective_actual, it.objective_model, it.constraints_actual, it.constraints_model);
     if (tty) {
       const int width = 30, done = width * it.iteration / std::max(1, so.max_iterations);
       std::cerr << "[" << std::string(static_cast<size_t>(done), '#') << std::string(static_cast<size_t>(width - done), ' ')

@@ -152,7 +152,9 @@ SqpResult solve_sqp(SolverBackend& backend, const SqpOptions& o, const SqpCallba
     // which the step drives to zero): a full step that the model predicts well shrinks the
     // damping, a poor prediction or a cut step grows it.
     const double quad = std::max(0.0, -2.0 * (step.model_decrease + step.grad_dot_step));  // dc^T H dc
-    const double predicted = -(alpha * step.grad_dot_step + 0.5 * alpha * alpha * quad) + alpha * mu * removable_l1;
+    const double objective_model = -(alpha * step.grad_dot_step + 0.5 * alpha * alpha * quad);
+    const double constraints_model = alpha * mu * removable_l1;
+    const double predicted = objective_model + constraints_model;
     const double rho = predicted > 0.0 ? (phi0 - phit) / predicted : 0.0;
     if (alpha >= 1.0 && rho > 0.75)
       gamma = std::max(gamma / 3.0, o.min_damping);
@@ -166,6 +168,10 @@ SqpResult solve_sqp(SolverBackend& backend, const SqpOptions& o, const SqpCallba
     rec.damping = gamma;
     rec.stationarity = step.stationarity;
     rec.ratio = rho;
+    rec.objective_actual = f_prev - v.f;
+    rec.objective_model = objective_model;
+    rec.constraints_actual = (phi0 - phit) - rec.objective_actual;
+    rec.constraints_model = constraints_model;
     rec.seconds = since(t_iter);
     res.history.push_back(rec);
     if (cb.on_iteration) cb.on_iteration(rec);

@@ -35,6 +35,11 @@ struct IterationRecord {
   double f = 0.0, c_inf = 0.0, merit = 0.0;
   double step_inf = 0.0, alpha = 0.0, damping = 0.0, stationarity = 0.0;
   double ratio = 0.0;                   // actual over predicted decrease of the merit
+  // The merit's decrease for the accepted alpha, by part, actual and as the model predicted it
+  // (ratio = (objective + constraints actual) / (objective + constraints model)): objective f, and
+  // constraints mu |C|_1 at the step's mu. Says which part of the model the step missed.
+  double objective_actual = 0.0, objective_model = 0.0;
+  double constraints_actual = 0.0, constraints_model = 0.0;
   double seconds = 0.0;                 // wall time of the iteration
   int line_search_trials = 0;
 };

@@ -596,6 +596,30 @@ TEST(SqpDriver, ShrinksTheRegularizationWhereTheMultipliersAreLarge) {
   EXPECT_GE(*std::min_element(adaptive.deltas.begin(), adaptive.deltas.end()), o.min_delta);
 }
 
+// The iteration record splits the merit's decrease into its objective and constraint parts,
+// actual and predicted. On a quadratic objective with a linear constraint the Gauss-Newton model
+// is exact, so each part's actual decrease is its prediction, and the ratio is their quotient.
+TEST(SqpDriver, RecordsTheMeritDecreaseByPartActualAndPredicted) {
+  SqpOptions o;
+  o.max_iterations = 8;
+  o.body_weight = 1.0;
+  o.tol_stationarity = 0.0;
+  o.tol_relative_decrease = 0.0;
+  HeavyConstrainedBackend b(100.0);
+  const SqpResult r = solve_sqp(b, o, {});
+  ASSERT_GE(r.history.size(), 2u) << r.message;
+  bool constraint_part_seen = false;
+  for (const IterationRecord& it : r.history) {
+    const double scale = 1e-9 * (1.0 + std::abs(it.objective_model) + std::abs(it.constraints_model));
+    EXPECT_NEAR(it.objective_actual, it.objective_model, scale) << "iteration " << it.iteration;
+    EXPECT_NEAR(it.constraints_actual, it.constraints_model, scale) << "iteration " << it.iteration;
+    const double predicted = it.objective_model + it.constraints_model;
+    EXPECT_NEAR(it.ratio, (it.objective_actual + it.constraints_actual) / predicted, 1e-12) << "iteration " << it.iteration;
+    constraint_part_seen = constraint_part_seen || it.constraints_model > 0.0;
+  }
+  EXPECT_TRUE(constraint_part_seen) << "the start is off the constraint: the first step removes it";
+}
+
 // min 1/2 w (x - a)^2 + 1/2 (y - c)^4 subject to x = b: x is held by a large multiplier w (a - b)
 // and its constraint is met up to the regularization's bias delta lambda; y is free and its
 // Gauss-Newton steps halve y - c (the residual (y - c)^2 is not linear). The KKT system is
