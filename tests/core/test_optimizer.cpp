@@ -498,12 +498,18 @@ TEST(SqpDriver, ARejectedLastStepIsTheIterationLimitWithItsReason) {
 // Every iterate after the start off the manifold: at the iteration limit the driver hands back
 // the start, the best point it saw (feasible first), and its message says so rather than only
 // describing the last iterate.
-TEST(SqpDriver, SaysWhenNoIterateImprovedOnTheStart) {
+// Options that run a solve to its iteration limit (no stationarity or decrease test ends it).
+SqpOptions run_to_the_limit(int max_iterations) {
   SqpOptions o;
-  o.max_iterations = 4;
+  o.max_iterations = max_iterations;
   o.body_weight = 1.0;
   o.tol_relative_decrease = 0.0;
   o.tol_stationarity = 0.0;
+  return o;
+}
+
+TEST(SqpDriver, SaysWhenNoIterateImprovedOnTheStart) {
+  SqpOptions o = run_to_the_limit(4);
   ScriptedBackend b({}, true);
   const SqpResult r = solve_sqp(b, o, {});
   EXPECT_EQ(r.status, SqpStatus::IterationLimit) << r.message;
@@ -600,11 +606,7 @@ TEST(SqpDriver, ShrinksTheRegularizationWhereTheMultipliersAreLarge) {
 // actual and predicted. On a quadratic objective with a linear constraint the Gauss-Newton model
 // is exact, so each part's actual decrease is its prediction, and the ratio is their quotient.
 TEST(SqpDriver, RecordsTheMeritDecreaseByPartActualAndPredicted) {
-  SqpOptions o;
-  o.max_iterations = 8;
-  o.body_weight = 1.0;
-  o.tol_stationarity = 0.0;
-  o.tol_relative_decrease = 0.0;
+  const SqpOptions o = run_to_the_limit(8);
   HeavyConstrainedBackend b(100.0);
   const SqpResult r = solve_sqp(b, o, {});
   ASSERT_GE(r.history.size(), 2u) << r.message;
