@@ -495,9 +495,6 @@ TEST(SqpDriver, ARejectedLastStepIsTheIterationLimitWithItsReason) {
   EXPECT_NE(f.message.find("more damping did not help"), std::string::npos) << f.message;
 }
 
-// Every iterate after the start off the manifold: at the iteration limit the driver hands back
-// the start, the best point it saw (feasible first), and its message says so rather than only
-// describing the last iterate.
 // Options that run a solve to its iteration limit (no stationarity or decrease test ends it).
 SqpOptions run_to_the_limit(int max_iterations) {
   SqpOptions o;
@@ -508,6 +505,9 @@ SqpOptions run_to_the_limit(int max_iterations) {
   return o;
 }
 
+// Every iterate after the start off the manifold: at the iteration limit the driver hands back
+// the start, the best point it saw (feasible first), and its message says so rather than only
+// describing the last iterate.
 TEST(SqpDriver, SaysWhenNoIterateImprovedOnTheStart) {
   SqpOptions o = run_to_the_limit(4);
   ScriptedBackend b({}, true);
