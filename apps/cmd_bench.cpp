@@ -3,6 +3,9 @@
 // interface the solver drives (evaluation = kinematics + dynamics + residuals with derivatives,
 // KKT assembly, BCR factorize + solve, the line-search trials), so the CPU and the GPU are timed
 // doing the same work; on the CPU, Eigen's SparseLU on the same KKT matrix is timed beside BCR.
+// "solves" is the BCR solves per KKT step (refinement included), "resid" the relative residual
+// |b - K x| / |b| the step's solve ended with: the two together say whether a faster solve mode
+// kept the steps' accuracy.
 // A benchmark, not a test: it prints a table and JSON.
 #include <spdlog/spdlog.h>
 
@@ -109,9 +112,9 @@ Runner add_bench(CLI::App& app) {
   app.add_option("--json", opt->json, "Also write the results as JSON to this file");
   return [opt]() {
     nlohmann::json out = nlohmann::json::array();
-    std::cout << fmt::format("{:<16} {:>4} {:>7} {:>4} {:<6} {:>3} | {:>9} {:>9} {:>9} {:>9} {:>6} {:>9} {:>10} | {:>10} {:>9}\n",
+    std::cout << fmt::format("{:<16} {:>4} {:>7} {:>4} {:<6} {:>3} | {:>9} {:>9} {:>9} {:>9} {:>6} {:>7} {:>9} {:>10} | {:>10} {:>9}\n",
                              "task", "dof", "frames", "Z", "device", "thr", "eval ms", "assem ms", "bcr ms", "fact ms",
-                             "solves", "trial ms", "iter ms", "sparseLU ms", "dev MiB");
+                             "solves", "resid", "trial ms", "iter ms", "sparseLU ms", "dev MiB");
     std::vector<std::string> horizons;  // --set overrides, one per measured size
     for (double d : opt->durations) horizons.push_back(fmt::format("horizon.duration={}", d));
     if (horizons.empty() && opt->frames.empty()) horizons.emplace_back();
@@ -172,17 +175,18 @@ Runner add_bench(CLI::App& app) {
             });
           }
           const std::string thr = device == Device::Cpu ? std::to_string(th) : std::string("-");
-          std::cout << fmt::format("{:<16} {:>4} {:>7} {:>4} {:<6} {:>3} | {:>9.3f} {:>9.3f} {:>9.3f} {:>9.3f} {:>6.0f} {:>9.3f} {:>10.3f} | {:>10} {:>9}\n",
+          std::cout << fmt::format("{:<16} {:>4} {:>7} {:>4} {:<6} {:>3} | {:>9.3f} {:>9.3f} {:>9.3f} {:>9.3f} {:>6.0f} {:>7.1e} {:>9.3f} {:>10.3f} | {:>10} {:>9}\n",
                                    setup.task.name, p.n(), p.num_frames(), p.num_control_points(), device_name, thr,
                                    median(t_eval), median(t_asm), median(t_bcr), median(t_fact), median(n_solves),
-                                   median(t_trial), median(t_iter),
+                                   backend.timings().worst_kkt_residual, median(t_trial), median(t_iter),
                                    t_sparse >= 0 ? fmt::format("{:.2f}", t_sparse) : std::string("-"),
                                    device == Device::Cuda ? fmt::format("{:.0f}", mem_mib) : std::string("-"));
           out.push_back({{"task", setup.task.name}, {"dof", p.n()}, {"frames", p.num_frames()},
                          {"control_points", p.num_control_points()}, {"device", device_name},
                          {"device_name", choice.device_name}, {"threads", th}, {"evaluate_ms", median(t_eval)},
                          {"assemble_ms", median(t_asm)}, {"bcr_ms", median(t_bcr)}, {"factorize_ms", median(t_fact)},
-                         {"bcr_solves", median(n_solves)}, {"trial_ms", median(t_trial)},
+                         {"bcr_solves", median(n_solves)},
+                         {"kkt_residual", backend.timings().worst_kkt_residual}, {"trial_ms", median(t_trial)},
                          {"iteration_ms", median(t_iter)}, {"sparse_lu_ms", t_sparse}, {"device_memory_mib", mem_mib},
                          {"kkt_block", p.kkt_block()}, {"kkt_blocks", p.kkt_blocks()}, {"iterations", opt->iterations}});
         }

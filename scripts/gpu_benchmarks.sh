@@ -5,7 +5,8 @@
 #   3. `trajopt bench` of the 18-DOF spider and the 35-DOF humanoid at 400, 1000, 4000 and 10000
 #      frames on the CPU backend (1, 2 and all cores) and on the CUDA backend, side by side,
 #   4. batch throughput: N variants of a shortened spider walk solved in one process on the GPU,
-#      against one of them alone,
+#      against one of them alone (BATCH_N, default 64; BATCH_JOBS, default "4 16": the --jobs
+#      values; BATCH_TIMEOUT per batch, default 120 s),
 #   5. (STEPS=ncu, not in the default) Nsight Compute's per-kernel summary of one CUDA bench
 #      iteration of the humanoid walk at 1000 frames: which kernels take the time, and what bounds them.
 #   6. (STEPS=suite, not in the default) the locomotion suite on the GPU: scripts/run_suite.py
@@ -16,8 +17,9 @@
 #      suite_gpu.txt is its log. The runs' own folders stay on the machine (few files come back).
 #   7. (STEPS=bcr-modes, not in the default) the device BCR's modes side by side (docs/linear-algebra.md):
 #      gpu_bcr_bench --profile (factorization time by phase) for explicit-inverse and getrs solves with
-#      cuBLAS's pivoted LU and for inverse solves with its unpivoted LU, and `trajopt bench` of the
-#      humanoid at 1000 and 4000 frames on the CUDA backend in each (TRAJOPT_GPU_BCR_SOLVE / _LU).
+#      cuBLAS's pivoted LU and for both with its unpivoted LU, and `trajopt bench` of the
+#      humanoid at 1000 and 4000 frames on the CUDA backend in each (TRAJOPT_GPU_BCR_SOLVE / _LU; its "resid"
+#      column says whether the mode kept the KKT solves accurate).
 #
 #   scripts/gpu_benchmarks.sh BIN_DIR OUT_DIR [quick]
 # BIN_DIR holds trajopt, gpu_tests, gpu_roofline and gpu_bcr_bench (e.g. a device bundle's bin/).
@@ -70,6 +72,7 @@ if has batch; then
 say "batch throughput on the GPU"
 N=64
 [[ $QUICK == quick ]] && N=16
+N=${BATCH_N:-$N}  # BATCH_N / BATCH_JOBS: the batch size and the --jobs values to time
 work=$(mktemp -d)
 for ((k = 0; k < N; ++k)); do
   speed=$(awk -v k="$k" -v n="$N" 'BEGIN { printf "%.4f", 0.3 + 0.4 * k / (n - 1) }')
@@ -82,10 +85,10 @@ elapsed() { awk -v a="$1" -v b="$(date +%s.%N)" 'BEGIN { printf "%.2f", b - a }'
 start=$(date +%s.%N)
 timeout 60 "$BIN/trajopt" -q run "$work/v0.yaml" "${common[@]}" > /dev/null 2>&1
 one=$(elapsed "$start")
-for jobs in 4 16; do
+for jobs in ${BATCH_JOBS:-4 16}; do
   rm -rf "$work/out"
   start=$(date +%s.%N)
-  timeout 120 "$BIN/trajopt" run "$work" "${common[@]}" --jobs "$jobs" 2>&1 | grep -E "batch:|error" | tee -a "$OUT/batch.txt"
+  timeout "${BATCH_TIMEOUT:-120}" "$BIN/trajopt" run "$work" "${common[@]}" --jobs "$jobs" 2>&1 | grep -E "batch:|error" | tee -a "$OUT/batch.txt"
   t=$(elapsed "$start")
   echo "batch of $N with --jobs $jobs: $t s; one alone: $one s; $N x one / batch: $(awk -v n="$N" -v o="$one" -v t="$t" 'BEGIN { printf "%.1f", n * o / t }')" | tee -a "$OUT/batch.txt"
 done
@@ -121,7 +124,7 @@ fi
 
 if has bcr-modes; then
 say "device BCR modes: solve by explicit inverses or getrs, pivoted or unpivoted LU"
-for cfg in "inverse cublas" "lu cublas" "inverse nopivot"; do
+for cfg in "inverse cublas" "lu cublas" "inverse nopivot" "lu nopivot"; do
   read -r solve lu <<< "$cfg"
   timeout 60 "$BIN/gpu_bcr_bench" --solve "$solve" --lu "$lu" --profile --reps 3 126:120 126:188 1001:188 2>&1 |
     tee "$OUT/bcr_${solve}_${lu}.txt"

@@ -58,6 +58,7 @@ StepInfo CpuBackend::compute_step(double gamma, double delta) {
     sol = std::move(refined.x);
     ++timings_.kkt_solves;
     timings_.bcr_solves += 1 + refined.steps;
+    timings_.worst_kkt_residual = std::max(timings_.worst_kkt_residual, refined.relative_residual);
   } catch (const std::exception& ex) {
     timings_.solve += since(t0);
     info.failure = ex.what();

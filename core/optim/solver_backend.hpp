@@ -4,6 +4,7 @@
 // scalars cross it per iteration, so a GPU backend keeps everything on the device; the driver
 // does not know which backend it drives.
 #include <Eigen/Core>
+#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -34,6 +35,10 @@ struct BackendTimings {             // cumulative seconds
   double factorize = 0.0;           // the BCR factorizations alone (part of solve)
   long kkt_solves = 0;              // compute_step calls that reached the BCR solve
   long bcr_solves = 0;              // BCR solves, iterative-refinement steps included
+  // The largest relative residual |b - K x| / |b| a KKT solve ended with (after refinement): how
+  // accurate the steps were, which the solve counts alone cannot say (refinement also stops when
+  // it makes no progress).
+  double worst_kkt_residual = 0.0;
 
   // The sum over several backends (the solves of a weight schedule).
   BackendTimings& operator+=(const BackendTimings& o) {
@@ -44,6 +49,7 @@ struct BackendTimings {             // cumulative seconds
     factorize += o.factorize;
     kkt_solves += o.kkt_solves;
     bcr_solves += o.bcr_solves;
+    worst_kkt_residual = std::max(worst_kkt_residual, o.worst_kkt_residual);
     return *this;
   }
 };

@@ -14,9 +14,10 @@ namespace trajopt::gpu {
 // Which LU factors the diagonal blocks: our batched kernel (gpu/linalg/batched_lu.hpp) or
 // cuBLAS's getrfBatched, both with partial pivoting and the same factor format; or cuBLAS's
 // getrfBatched without pivoting (its pivot array null; the factors are then applied by two
-// triangular solves), an experiment: the blocks of a quasi-definite KKT system (H + gamma D over
-// -delta I) are all factorizable without pivoting, but with a tiny delta not stably so, and the
-// CPU pivots.
+// triangular solves). The blocks of a quasi-definite KKT system (H + gamma D over -delta I) are
+// all factorizable without pivoting, and measured on the humanoid's KKT systems the unpivoted
+// factors are the more accurate ones: row interchanges mix the -delta I rows into the H rows.
+// An exactly zero pivot (a system that is not quasi-definite) is reported as a singular block.
 enum class BcrLu { Own, Cublas, CublasNoPivot };
 
 // How the factorized blocks are applied. Inverse: factorize forms each factorized block's explicit
@@ -25,8 +26,12 @@ enum class BcrLu { Own, Cublas, CublasNoPivot };
 // GEMMs only; Lu: getrs on the LU factors throughout, as the CPU BCR does (two batched getrs a solve
 // level, latency-bound). The solutions agree to rounding; the solver refines either.
 enum class BcrSolve { Inverse, Lu };
-// What a new DeviceBcr (and so the CUDA backend) uses.
-inline constexpr BcrLu kDefaultBcrLu = BcrLu::Cublas;
+// What a new DeviceBcr (and so the CUDA backend) uses (docs/performance.md, "Device BCR modes
+// measured", 2026-12-21): the unpivoted LU applied by triangular solves took the humanoid's
+// iteration at 1000 frames from 51.6 to 25.6 ms and its KKT solves' relative residual from 1.3e-5
+// (pivoted, as on the CPU) to 1.2e-10. Not Inverse: 23.5 ms, but its solves end at a residual of
+// 5e4 there (the explicit inverses of ill-conditioned blocks), which refinement cannot repair.
+inline constexpr BcrLu kDefaultBcrLu = BcrLu::CublasNoPivot;
 inline constexpr BcrSolve kDefaultBcrSolve = BcrSolve::Lu;
 
 // GPU time of factorize's phases, summed over the levels of the last factorize (cudaEvents between

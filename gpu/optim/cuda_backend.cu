@@ -70,8 +70,9 @@ E choice_from_environment(const char* name, E fallback, std::initializer_list<st
   throw std::invalid_argument(std::string(name) + " must be one of " + names + ", got '" + s + "'");
 }
 
-// TRAJOPT_GPU_BCR_SOLVE=lu|inverse: how the device BCR applies its factors (gpu/linalg/device_bcr.hpp;
-// both give the same refined solutions); TRAJOPT_GPU_BCR_LU=cublas|own|nopivot: which LU it uses.
+// TRAJOPT_GPU_BCR_SOLVE=lu|inverse: how the device BCR applies its factors; TRAJOPT_GPU_BCR_LU=
+// cublas|own|nopivot: which LU it uses (gpu/linalg/device_bcr.hpp: the defaults and why). For A/B
+// measurements of one binary, not task settings.
 BcrSolve bcr_solve_from_environment() {
   return choice_from_environment("TRAJOPT_GPU_BCR_SOLVE", kDefaultBcrSolve, {{"lu", BcrSolve::Lu}, {"inverse", BcrSolve::Inverse}});
 }
@@ -173,7 +174,8 @@ struct CudaBackend::Impl {
   // The solution of the assembled system, in kkt.rhs(), refined as the CPU's solve_refined does
   // (core/linalg/iterative_refinement.cpp: up to refinement.max_steps steps while the relative
   // residual exceeds refinement.tolerance and keeps falling): BCR's fixed block order loses
-  // digits on quasi-definite systems. Returns the refinement steps taken (BCR solves after the first).
+  // digits on quasi-definite systems. Returns the refinement steps taken (BCR solves after the first);
+  // the relative residual it ended with goes into timings.worst_kkt_residual.
   int refine() {
     const long N = static_cast<long>(rhs0.size());
     product.resize(static_cast<std::size_t>(N));
@@ -197,6 +199,7 @@ struct CudaBackend::Impl {
       std::swap(residual, correction);
       res = res_new;
     }
+    timings.worst_kkt_residual = std::max(timings.worst_kkt_residual, res);
     return steps;
   }
 };

@@ -56,15 +56,18 @@ class DeviceBuffer {
   std::size_t bytes() const noexcept { return capacity_ * sizeof(T); }
   bool empty() const noexcept { return size_ == 0; }
 
-  // Host -> device copy of n elements into the front of the buffer (resizes when n > size()). With a stream the
-  // copy is asynchronous (the host array must stay alive until the stream reaches it); without one it is blocking.
+  // Host -> device copy of n elements into the front of the buffer (resizes when n > size()). Asynchronous on
+  // `stream` when async (the host array must stay alive until the stream reaches it). Otherwise blocking: the
+  // data is on the device when it returns, so work on any stream may read it. Plain cudaMemcpy does not promise
+  // that: from pageable memory it returns once the data is staged, with the DMA still queued on the legacy
+  // stream, which the backends' non-blocking streams do not wait for (CUDA runtime API, "API synchronization
+  // behavior"). Sixteen tasks sharing the card read a freshly uploaded pointer array before it landed:
+  // cudaErrorMisalignedAddress (docs/performance.md, 2026-12-21).
   void upload(const T* host, std::size_t n, cudaStream_t stream = nullptr, bool async = false) {
     if (n > size_) resize(n);
     if (n == 0) return;
-    if (async)
-      TRAJOPT_CUDA_CHECK(cudaMemcpyAsync(data_, host, n * sizeof(T), cudaMemcpyHostToDevice, stream));
-    else
-      TRAJOPT_CUDA_CHECK(cudaMemcpy(data_, host, n * sizeof(T), cudaMemcpyHostToDevice));
+    TRAJOPT_CUDA_CHECK(cudaMemcpyAsync(data_, host, n * sizeof(T), cudaMemcpyHostToDevice, stream));
+    if (!async) TRAJOPT_CUDA_CHECK(cudaStreamSynchronize(stream));
   }
   // Convenience: asynchronous upload on `stream`.
   void upload_async(const T* host, std::size_t n, cudaStream_t stream) { upload(host, n, stream, true); }
@@ -80,10 +83,11 @@ class DeviceBuffer {
   }
   void download_async(T* host, std::size_t n, cudaStream_t stream) const { download(host, n, stream, true); }
 
-  // All bytes zero (asynchronous when a stream is given, ordered with the default stream otherwise).
+  // All bytes zero: asynchronous on a given stream; without one, done when it returns (as upload).
   void set_zero(cudaStream_t stream = nullptr) {
     if (size_ == 0) return;
     TRAJOPT_CUDA_CHECK(cudaMemsetAsync(data_, 0, size_ * sizeof(T), stream));
+    if (stream == nullptr) TRAJOPT_CUDA_CHECK(cudaStreamSynchronize(nullptr));
   }
 
   // Frees the storage; size and capacity become 0.

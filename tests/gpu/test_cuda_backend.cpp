@@ -2,7 +2,8 @@
 // shipped task of the project's own robots, the first five SQP iterates agree to 1e-9 relative
 // (or to 10x the CPU's own sensitivity to a rounded start, where that is larger: see the test);
 // and solved to convergence at a shortened horizon, both reach the same objective (1e-6
-// relative) with the same footfall pattern. Skips without a GPU.
+// relative) with the same footfall pattern (or as near as the CPU from a rounded start comes to
+// itself). Skips without a GPU.
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
@@ -64,6 +65,13 @@ SqpOptions options_of(const Case& c, int iterations) {
   return o;
 }
 
+// C moved by one unit in the last place, alternately down and up: a start as good as C, which
+// tells how far rounding alone carries a solve.
+Eigen::MatrixXd rounded(Eigen::MatrixXd C) {
+  for (Eigen::Index k = 0; k < C.size(); ++k) C.data()[k] = std::nextafter(C.data()[k], (k % 2 ? 1.0 : -1.0) * HUGE_VAL);
+  return C;
+}
+
 double relative(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
   return (a - b).cwiseAbs().maxCoeff() / std::max(1e-300, b.cwiseAbs().maxCoeff());
 }
@@ -86,12 +94,7 @@ TEST_P(CudaBackendTest, FirstFiveIteratesMatchTheCpu) {
       backend = std::make_unique<gpu::CudaBackend>(*c.problem);
     else
       backend = std::make_unique<CpuBackend>(*c.problem);
-    if (b == 2) {
-      Eigen::MatrixXd C0 = c.problem->C0;
-      for (Eigen::Index k = 0; k < C0.size(); ++k)
-        C0.data()[k] = std::nextafter(C0.data()[k], (k % 2 ? 1.0 : -1.0) * HUGE_VAL);
-      backend->set_iterate(C0);
-    }
+    if (b == 2) backend->set_iterate(rounded(c.problem->C0));
     // The first five accepted steps: the tasks' small initial damping makes the first KKT solves
     // of the hexapod and the humanoid fail (rejected, retried with more damping) on both backends.
     SqpCallbacks cb;
@@ -102,6 +105,8 @@ TEST_P(CudaBackendTest, FirstFiveIteratesMatchTheCpu) {
       if (iterates[b].size() >= 5) five = true;
     };
     const SqpResult r = solve_sqp(*backend, options_of(c, 40), cb);
+    std::printf("%s on %s%s: %zu steps accepted in %d iterations, %s\n", GetParam().c_str(), backend->name().c_str(),
+                b == 2 ? " from the rounded start" : "", iterates[b].size(), r.iterations, r.message.c_str());
     EXPECT_NE(r.status, SqpStatus::Failed) << backend->name() << ": " << r.message;
   }
   ASSERT_EQ(iterates[0].size(), iterates[1].size()) << "both backends accept the same number of steps";
@@ -120,21 +125,29 @@ INSTANTIATE_TEST_SUITE_P(Configs, CudaBackendTest, ::testing::ValuesIn(own_confi
                          [](const ::testing::TestParamInfo<std::string>& param_info) { return param_info.param; });
 
 // Converged at 1 s of horizon: the same objective and the same loaded contacts, frame by frame,
-// except where a force is near the threshold (within a factor 2 of 5% of the body weight).
+// except where a force is near the threshold (within a factor 2 of 5% of the body weight). The
+// criterion is the (1e-6 relative, no contact loaded on one backend only), or, as for the
+// first iterates, what rounding alone does to the CPU where that is more: the CPU is also solved
+// from its start rounded by one unit in the last place, and the GPU may differ from the CPU by up
+// to 10 times that objective difference and twice that number of contacts. On the spider walk and
+// the hexapod walk the solves' paths are decided by rounding (a converged CPU solve and an
+// iteration-limited one from starts one ulp apart, 2026-12-21: docs/performance.md).
 class CudaBackendConverged : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(CudaBackendConverged, SameObjectiveAndFootfalls) {
   SKIP_WITHOUT_GPU();
   Case c = make_case(GetParam(), {"horizon.duration=1.0"});
   const double weight = c.problem->body_weight();
-  double objective[2];
-  std::vector<double> normal[2];
-  for (int b = 0; b < 2; ++b) {
+  double objective[3];
+  std::vector<double> normal[3];  // CPU, GPU, CPU from the rounded start
+  for (int b = 0; b < 3; ++b) {
     std::unique_ptr<SolverBackend> backend;
-    if (b == 0)
-      backend = std::make_unique<CpuBackend>(*c.problem);
-    else
+    if (b == 1)
       backend = std::make_unique<gpu::CudaBackend>(*c.problem);
+    else
+      backend = std::make_unique<CpuBackend>(*c.problem);
+    const char* label = b == 2 ? "cpu from the rounded start" : b == 1 ? "cuda" : "cpu";
+    if (b == 2) backend->set_iterate(rounded(c.problem->C0));
     ContinuationOptions co;
     co.stages = c.setup->task.solver.continuation_stages;
     co.factor = c.setup->task.solver.continuation_factor;
@@ -142,20 +155,35 @@ TEST_P(CudaBackendConverged, SameObjectiveAndFootfalls) {
     objective[b] = r.final.f;
     const Trajectory t = make_trajectory(c.problem->dynamics, c.problem->spline.evaluate(backend->iterate()));
     for (const Eigen::Vector3d& f : t.contact_force) normal[b].push_back(f.z());
-    std::printf("%s on %s: %s after %d iterations, objective %.10e\n", GetParam().c_str(), backend->name().c_str(),
+    std::printf("%s on %s: %s after %d iterations, objective %.10e\n", GetParam().c_str(), label,
                 to_string(r.final.status), r.total_iterations, 2.0 * r.final.f);
   }
-  EXPECT_NEAR(objective[1], objective[0], 1e-6 * std::abs(objective[0]));
-  ASSERT_EQ(normal[0].size(), normal[1].size());
   const double threshold = 0.05 * weight;
-  int compared = 0, differ = 0;
-  for (size_t k = 0; k < normal[0].size(); ++k) {
-    const double a = normal[0][k], g = normal[1][k];
-    if ((a > 0.5 * threshold && a < 2.0 * threshold) || (g > 0.5 * threshold && g < 2.0 * threshold)) continue;
-    ++compared;
-    differ += (a > threshold) != (g > threshold);
-  }
-  EXPECT_EQ(differ, 0) << differ << " of " << compared << " (frame, contact) pairs loaded on one backend only";
+  // Contacts loaded on one of two solves only, where neither force is near the threshold.
+  const auto differing = [&](const std::vector<double>& x, const std::vector<double>& y, int* compared) {
+    int n = 0;
+    *compared = 0;
+    for (size_t k = 0; k < x.size(); ++k) {
+      const double a = x[k], g = y[k];
+      if ((a > 0.5 * threshold && a < 2.0 * threshold) || (g > 0.5 * threshold && g < 2.0 * threshold)) continue;
+      ++*compared;
+      n += (a > threshold) != (g > threshold);
+    }
+    return n;
+  };
+  ASSERT_EQ(normal[0].size(), normal[1].size());
+  ASSERT_EQ(normal[0].size(), normal[2].size());
+  const double self = std::abs(objective[2] - objective[0]);
+  int compared = 0, compared_self = 0;
+  const int differ = differing(normal[0], normal[1], &compared);
+  const int differ_self = differing(normal[0], normal[2], &compared_self);
+  std::printf("%s: objective GPU - CPU %.3e relative (CPU from the rounded start: %.3e); contacts loaded on one only: "
+              "GPU %d of %d, rounded CPU %d of %d\n",
+              GetParam().c_str(), std::abs(objective[1] - objective[0]) / std::abs(objective[0]), self / std::abs(objective[0]),
+              differ, compared, differ_self, compared_self);
+  EXPECT_NEAR(objective[1], objective[0], std::max(1e-6 * std::abs(objective[0]), 10.0 * self))
+      << "the CPU's own rounding sensitivity: " << self;
+  EXPECT_LE(differ, 2 * differ_self) << differ << " of " << compared << " (frame, contact) pairs loaded on one backend only";
 }
 
 INSTANTIATE_TEST_SUITE_P(Configs, CudaBackendConverged, ::testing::Values("spider_walk", "hexapod_walk"),

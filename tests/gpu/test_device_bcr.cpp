@@ -35,7 +35,9 @@ struct BcrConfig {
 };
 constexpr BcrConfig kConfigs[] = {{BcrLu::Cublas, BcrSolve::Inverse, "cuBLAS LU, inverse solves"},
                                   {BcrLu::Own, BcrSolve::Inverse, "own LU, inverse solves"},
-                                  {BcrLu::Cublas, BcrSolve::Lu, "cuBLAS LU, getrs solves"}};
+                                  {BcrLu::Cublas, BcrSolve::Lu, "cuBLAS LU, getrs solves"},
+                                  // The default: every system here is diagonally dominant or quasi-definite.
+                                  {BcrLu::CublasNoPivot, BcrSolve::Lu, "cuBLAS LU without pivoting, triangular solves"}};
 void configure(DeviceBcr& bcr, const BcrConfig& c) {
   bcr.set_lu(c.lu);
   bcr.set_solve(c.solve);
@@ -199,7 +201,7 @@ TEST(DeviceBcr, SwitchesSolveModesAndProfilesOnRequest) {
   EXPECT_LT(rel_residual(A, device_solve(bcr, A, b), b), 1e-10);
 }
 
-// cuBLAS's LU without pivoting (an experiment, BcrLu::CublasNoPivot) on the systems where no pivoting is stable:
+// cuBLAS's LU without pivoting (BcrLu::CublasNoPivot, the default) on the systems where no pivoting is stable:
 // diagonally dominant ones, definite and indefinite, with both solve modes.
 TEST(DeviceBcr, UnpivotedLuSolvesDiagonallyDominantSystems) {
   SKIP_WITHOUT_GPU();
