@@ -839,6 +839,18 @@ TEST_P(KktTest, RedampedAndReregularizedInPlaceIsTheSystemAssembledSo) {
   ASSERT_TRUE(a.ok && b.ok);
   EXPECT_NEAR(a.lambda_inf, b.lambda_inf, 1e-9 * b.lambda_inf);
   EXPECT_LE((twice.step() - once.step()).cwiseAbs().maxCoeff(), 1e-9 * once.step().cwiseAbs().maxCoeff());
+
+  // The backend's timings keep the residual its solve ended with: that of the same system solved
+  // and refined here (bench's "resid" and result.json's worst_kkt_residual read it).
+  BcrOptions bo;
+  bo.min_rcond = 0.0;
+  BlockCyclicReduction bcr(bo);
+  assemble_kkt(p, e, 1e-3, 1e-12, fresh);
+  bcr.factorize(fresh.K);
+  const RefinedSolve r = solve_refined(bcr, fresh.K, fresh.rhs);
+  ASSERT_GT(r.relative_residual, 0.0);
+  EXPECT_NEAR(once.timings().worst_kkt_residual, r.relative_residual, 1e-3 * r.relative_residual);
+  EXPECT_GE(twice.timings().worst_kkt_residual, r.relative_residual * (1.0 - 1e-3)) << "the largest of its two solves";
 }
 
 INSTANTIATE_TEST_SUITE_P(Forms, KktTest,
