@@ -32,11 +32,10 @@ void symmetrize(SbtMatrix::BlockMap a) {
 
 // rcond of a factorized block, NaN for non-finite factors and 0 for an exact zero pivot:
 // Eigen's estimate returns 1 for any 1 x 1 block (NaN included) and is unreliable on inf.
-double block_rcond(const Eigen::PartialPivLU<Eigen::MatrixXd>& lu) {
-  const Eigen::MatrixXd& f = lu.matrixLU();
-  if (!f.allFinite()) return std::numeric_limits<double>::quiet_NaN();
-  if (f.diagonal().cwiseAbs().minCoeff() == 0.0) return 0.0;
-  return lu.rcond();
+double block_rcond(const Eigen::LDLT<Eigen::MatrixXd>& f) {
+  if (!f.matrixLDLT().allFinite()) return std::numeric_limits<double>::quiet_NaN();
+  if (f.vectorD().cwiseAbs().minCoeff() == 0.0) return 0.0;
+  return f.rcond();
 }
 
 // Runs f(i, thread) for the independent blocks i = 0..n-1 of one level on up to max_threads
@@ -80,7 +79,7 @@ void BlockCyclicReduction::shape_levels(Index num_blocks, Index block_size) {
   for (std::size_t k = 0; k < sizes.size(); ++k) {
     const Index dk = sizes[k];
     levels_[k].matrix.resize(dk, block_size);
-    levels_[k].lu.resize(static_cast<std::size_t>(dk == 1 ? 1 : dk / 2));
+    levels_[k].ldlt.resize(static_cast<std::size_t>(dk == 1 ? 1 : dk / 2));
   }
   rhs_cols_ = 0;
   reserve_rhs(1);
@@ -137,16 +136,16 @@ void BlockCyclicReduction::factorize(const SbtMatrix& A) {
   for (int k = 0; k < last; ++k) {
     const SbtMatrix& M = levels_[static_cast<std::size_t>(k)].matrix;
     SbtMatrix& Mn = levels_[static_cast<std::size_t>(k) + 1].matrix;
-    auto& lu = levels_[static_cast<std::size_t>(k)].lu;
+    auto& ldlt = levels_[static_cast<std::size_t>(k)].ldlt;
     const Index dk = M.num_blocks();
     const Index n_odd = dk / 2;
     const Index n_even = (dk + 1) / 2;
 
-    // Odd blocks: independent pivoted LU factorizations.
+    // Odd blocks: independent LDL^T factorizations.
     for_blocks(nt, n_odd, block_flops, [&](Index j, int) {
       const auto js = static_cast<std::size_t>(j);
-      lu[js].compute(M.diag(2 * j + 1));
-      rcond_[js] = block_rcond(lu[js]);
+      ldlt[js].compute(M.diag(2 * j + 1));
+      rcond_[js] = block_rcond(ldlt[js]);
     });
     // Checked outside the parallel region: an exception must not cross it.
     for (Index j = 0; j < n_odd; ++j) check_block(k, 2 * j + 1, rcond_[static_cast<std::size_t>(j)]);
@@ -160,22 +159,22 @@ void BlockCyclicReduction::factorize(const SbtMatrix& A) {
       auto a = Mn.diag(i);
       a = M.diag(e);
       if (e > 0) {
-        G = lu[static_cast<std::size_t>(i - 1)].solve(M.lower(e - 1).transpose());
+        G = ldlt[static_cast<std::size_t>(i - 1)].solve(M.lower(e - 1).transpose());
         a.noalias() -= M.lower(e - 1) * G;
       }
       if (e + 1 < dk) {
-        F = lu[static_cast<std::size_t>(i)].solve(M.lower(e));
+        F = ldlt[static_cast<std::size_t>(i)].solve(M.lower(e));
         a.noalias() -= M.lower(e).transpose() * F;
         if (e + 2 < dk) Mn.lower(i).noalias() = -M.lower(e + 1) * F;
       }
       symmetrize(a);
     });
   }
-  auto& final_lu = levels_.back().lu.front();
+  auto& final_ldlt = levels_.back().ldlt.front();
   double final_rcond = 0.0;
   for_blocks(1, 1, 0.0, [&](Index, int) {  // inside a region only to keep Eigen serial
-    final_lu.compute(levels_.back().matrix.diag(0));
-    final_rcond = block_rcond(final_lu);
+    final_ldlt.compute(levels_.back().matrix.diag(0));
+    final_rcond = block_rcond(final_ldlt);
   });
   check_block(last, 0, final_rcond);
   factorized_ = true;
@@ -230,12 +229,12 @@ void BlockCyclicReduction::sweep(Eigen::Ref<Eigen::MatrixXd> b) {
   // Forward: y_d = A_d^{-1} r_d for the odd d, then r' for the even blocks.
   for (std::size_t k = 0; k < last; ++k) {
     const SbtMatrix& M = levels_[k].matrix;
-    const auto& lu = levels_[k].lu;
+    const auto& ldlt = levels_[k].ldlt;
     const Index dk = M.num_blocks();
     StridedMap r = rhs(k);
     StridedMap rn = rhs(k + 1);
     for_blocks(nt, dk / 2, block_flops, [&](Index j, int) {
-      blk(y, j) = lu[static_cast<std::size_t>(j)].solve(blk(r, 2 * j + 1));
+      blk(y, j) = ldlt[static_cast<std::size_t>(j)].solve(blk(r, 2 * j + 1));
     });
     for_blocks(nt, (dk + 1) / 2, 2.0 * block_flops, [&](Index i, int) {
       const Index e = 2 * i;
@@ -250,13 +249,13 @@ void BlockCyclicReduction::sweep(Eigen::Ref<Eigen::MatrixXd> b) {
     StridedMap r = rhs(last);
     auto tmp = blk(y, 0);
     tmp = blk(r, 0);
-    blk(r, 0) = levels_[last].lu.front().solve(tmp);
+    blk(r, 0) = levels_[last].ldlt.front().solve(tmp);
   });
 
   // Backward: even unknowns come from the level above, odd ones from the elimination formula.
   for (std::size_t k = last; k-- > 0;) {
     const SbtMatrix& M = levels_[k].matrix;
-    const auto& lu = levels_[k].lu;
+    const auto& ldlt = levels_[k].ldlt;
     const Index dk = M.num_blocks();
     StridedMap r = rhs(k);
     StridedMap rn = rhs(k + 1);
@@ -270,7 +269,7 @@ void BlockCyclicReduction::sweep(Eigen::Ref<Eigen::MatrixXd> b) {
       s = blk(r, d);
       s.noalias() -= M.lower(d - 1) * blk(rn, j);
       if (d + 1 < dk) s.noalias() -= M.lower(d).transpose() * blk(rn, j + 1);
-      blk(r, d) = lu[static_cast<std::size_t>(j)].solve(s);
+      blk(r, d) = ldlt[static_cast<std::size_t>(j)].solve(s);
     });
   }
 }

@@ -3,7 +3,7 @@
 // section 6, supplement Figure 2), on the CPU with OpenMP.
 //
 // Level k holds an SBT(B) matrix M_k with D_k blocks (M_0 = the input). The odd blocks
-// d = 1, 3, 5, ... are eliminated with pivoted dense block solves, all independent:
+// d = 1, 3, 5, ... are eliminated with dense block solves, all independent:
 //   x_d = A_d^{-1} (r_d - L_{d-1} x_{d-1} - L_d^T x_{d+1})
 // and the even blocks e = 0, 2, 4, ... form M_{k+1} with D_{k+1} = ceil(D_k / 2) blocks:
 //   A'_e = A_e - L_{e-1} A_{e-1}^{-1} L_{e-1}^T - L_e^T A_{e+1}^{-1} L_e
@@ -14,14 +14,21 @@
 // O(D B^3) to factorize, O(D B^2) per right-hand side to solve. Any D >= 1 works: an odd D_k
 // simply keeps its last block (even index) for the next level.
 //
-// The KKT blocks are symmetric indefinite, so every block is factorized with partial-pivoting
-// LU (Eigen::PartialPivLU). Pivoting stays inside blocks: BCR fixes the block elimination order,
-// so an indefinite but nonsingular matrix can still meet a singular block or Schur complement
-// (for example [1 1 0; 1 1 1; 0 1 c] with B = 1); that is reported as SingularBlockError.
-// Quasi-definite matrices ([H A^T; A -delta I] with H SPD, delta > 0, in any symmetric block
-// order, like the interleaved KKT system) and SPD matrices never break down in exact arithmetic.
+// The KKT blocks are symmetric indefinite. Every block is factorized as P^T L D L^T P with
+// symmetric (diagonal) pivoting (Eigen::LDLT), which keeps a quasi-definite block quasi-definite
+// at every step. Until 2026-12-21 it was partial-pivoting LU (Eigen::PartialPivLU): row
+// interchanges chosen by magnitude mix the -delta I rows (1e-9) into the H rows (up to 1e6), and
+// on the humanoid's KKT systems the refined solves ended at a relative residual of 2.7e-5 at
+// 1000 frames (8.3e-3 at 10000); with LDL^T they end at 1.2e-10, the accuracy of the GPU's
+// unpivoted LU (docs/linear-algebra.md, "Pivoting"). Pivoting stays inside blocks: BCR fixes the
+// block elimination order, so a nonsingular matrix can still meet a singular block or Schur
+// complement (for example [1 1 0; 1 1 1; 0 1 c] with B = 1), and LDL^T also fails on blocks that
+// need a 2 x 2 pivot (a zero diagonal, like [0 1; 1 0]); both are reported as
+// SingularBlockError. Quasi-definite matrices ([H A^T; A -delta I] with H SPD, delta > 0, in any
+// symmetric block order, like the interleaved KKT system) and SPD matrices never break down in
+// exact arithmetic.
 #include <Eigen/Core>
-#include <Eigen/LU>
+#include <Eigen/Cholesky>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -54,7 +61,7 @@ class SingularBlockError : public std::runtime_error {
 struct BcrOptions {
   // Threads for the block loops of each level; 0 = the OpenMP default (omp_get_max_threads()).
   int threads = 0;
-  // A block whose estimated reciprocal 1-norm condition number (PartialPivLU::rcond) is below
+  // A block whose estimated reciprocal 1-norm condition number (LDLT::rcond) is below
   // this is reported singular. Exactly singular blocks come out near machine epsilon (~1e-16);
   // the KKT blocks' legitimate conditioning ~ |H| / delta stays well above 1e-14.
   double min_rcond = 1e-14;
@@ -105,9 +112,9 @@ class BlockCyclicReduction {
  private:
   struct Level {
     SbtMatrix matrix;  // M_k
-    // LU of the blocks eliminated at this level: lu[j] for block 2j+1; on the last level
-    // (one block) lu[0] for block 0.
-    std::vector<Eigen::PartialPivLU<Eigen::MatrixXd>> lu;
+    // LDL^T of the blocks eliminated at this level: ldlt[j] for block 2j+1; on the last level
+    // (one block) ldlt[0] for block 0.
+    std::vector<Eigen::LDLT<Eigen::MatrixXd>> ldlt;
   };
 
   [[nodiscard]] int thread_count() const;

@@ -6,8 +6,8 @@
 //   prep      W_j = [L_{2j} | L_{2j+1}^T] (B x 2B; zero right half when L_{2j+1} does not exist),
 //             A'_i = A_{2i} (copied into M_{k+1}); with BcrSolve::Inverse the [L | L^T] go to a source
 //             buffer S_j instead and the level's inverse store gets I
-//   getrf     LU with partial pivoting of the odd diagonal blocks, in place in M_k (our batched_lu,
-//             or cuBLAS getrfBatched: DeviceBcr::set_lu)
+//   getrf     LU of the odd diagonal blocks, in place in M_k (cuBLAS getrfBatched unpivoted or with partial
+//             pivoting, or our pivoted batched_lu: DeviceBcr::set_lu)
 //   check     zero pivots / non-finite factors -> one status word (atomicMin: lowest level, then block)
 //   getrs     W_j <- A_{2j+1}^{-1} W_j  =  [F_{2j} | G_{2j+2}],  F_e = A_{e+1}^{-1} L_e, G_e = A_{e-1}^{-1} L_{e-1}^T;
 //             with BcrSolve::Inverse: X_j <- A_{2j+1}^{-1} I (B columns instead of 2B), then W_j = X_j S_j, one

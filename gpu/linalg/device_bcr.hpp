@@ -1,7 +1,9 @@
 #pragma once
 // Block cyclic reduction on the device (method.md section 6, supplement Figure 2): the CUDA port of
 // core/linalg/block_cyclic_reduction.hpp, same reduction formulas, same SBT compact layout
-// (core/linalg/sbt_matrix.hpp), same partial pivoting inside each block, so the two agree to rounding.
+// (core/linalg/sbt_matrix.hpp). The blocks' factorizations differ (the CPU's LDL^T with symmetric pivoting, the
+// device's LU, unpivoted by default: see BcrLu), so on well-conditioned systems the two agree to rounding and
+// on the KKT systems to about their condition number times the rounding.
 // Every level's independent block operations run as a few batched launches (cuBLAS getrf/getrs batched,
 // strided-batched gemm, small kernels of our own); nothing synchronizes with the host except the one
 // singular-pivot check at the end of factorize.
