@@ -18,6 +18,10 @@ robot:
 horizon: {duration: 3.0, dt: 0.01, frames_per_span: 2}
 contacts:
   links: [FL_foot, FR_foot, RL_foot, RR_foot]
+# Stiffer ground than the default 2e4 N/m: the turn's peak foot load sank a foot 10.4 mm at 2e4
+# (threshold 1 cm, docs/results.md, 2026-12-21); at 3e4 the same recipe leaves 5.1 mm.
+environment:
+  contact: {stiffness: 3.0e4}
 
 expect: {final_yaw_deg: 90, yaw_tolerance_deg: 10, max_distance: 0.1}   # checked by trajopt report and the suite
 
