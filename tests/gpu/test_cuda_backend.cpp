@@ -130,8 +130,9 @@ INSTANTIATE_TEST_SUITE_P(Configs, CudaBackendTest, ::testing::ValuesIn(own_confi
 // first iterates, what rounding alone does to the CPU where that is more: the CPU is also solved
 // from its start rounded by one unit in the last place, and the GPU may differ from the CPU by up
 // to 10 times that objective difference and twice that number of contacts. On the spider walk and
-// the hexapod walk the solves' paths are decided by rounding (a converged CPU solve and an
-// iteration-limited one from starts one ulp apart, 2026-12-21: docs/performance.md).
+// the hexapod walk the solves' paths are decided by rounding: CPU solves from starts one ulp apart
+// end 0.2% and 32% apart in objective, both at their iteration limit (2026-12-21,
+// docs/performance.md, "GPU tests").
 class CudaBackendConverged : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(CudaBackendConverged, SameObjectiveAndFootfalls) {
