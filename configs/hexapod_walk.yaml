@@ -32,8 +32,9 @@ objectives:
   - {type: root_wrench, weight: 10}                       # every frame in balance, not only on average (docs/results.md)
   # The limits as constraints (docs/optimizer.md, "Weight schedules", "Augmented objectives"):
   # weights raised over four solves, then multiplier rounds until the torque and joint-limit
-  # excess is gone; slip alone by its schedule, ending at 3e7 (1e7 left 0.10 m/s once warm starts
-  # were no longer lifted twice, 2026-12-18; 3e7: 0.036 m/s, docs/results.md).
+  # excess is gone; slip alone by its schedule, ending at 1e8 (1e7 left 0.10 m/s once warm starts
+  # were no longer lifted twice, 2026-12-18; 3e7 left 0.036 m/s then and 0.06 after the CPU BCR's
+  # LDL^T, 2026-12-21; 1e8: 0.03 m/s, docs/results.md).
   - {type: torque_limit, schedule: [10, 100, 1.0e3, 1.0e4], augmented: true}
   - {type: joint_limit, schedule: [10, 100, 1.0e3, 1.0e4], augmented: true}
-  - {type: contact_slip, schedule: [3.0e4, 3.0e5, 3.0e6, 3.0e7]}
+  - {type: contact_slip, schedule: [3.0e4, 3.0e5, 3.0e6, 1.0e8]}
