@@ -34,7 +34,8 @@ objectives:
   - {type: root_wrench, weight: 10}                       # every frame in balance (docs/results.md)
   # The limits as constraints (docs/optimizer.md, "Weight schedules", "Augmented objectives"):
   # weights raised over four solves, then multiplier rounds until the torque and joint-limit
-  # excess is gone; slip alone by its schedule.
-  - {type: torque_limit, schedule: [10, 100, 1.0e3, 1.0e4], augmented: true}
-  - {type: joint_limit, schedule: [10, 100, 1.0e3, 1.0e4], augmented: true}
-  - {type: contact_slip, schedule: [1.0e4, 1.0e5, 1.0e6, 1.0e7]}
+  # excess is gone; slip alone by its schedule, whose fifth solve at 3e7 takes the slip from
+  # 0.14 to 0.04 m/s (measured 2026-12-22; ending at 1e8 instead left 0.16 to 0.18 m/s).
+  - {type: torque_limit, schedule: [10, 100, 1.0e3, 1.0e4, 1.0e4], augmented: true}
+  - {type: joint_limit, schedule: [10, 100, 1.0e3, 1.0e4, 1.0e4], augmented: true}
+  - {type: contact_slip, schedule: [1.0e4, 1.0e5, 1.0e6, 1.0e7, 3.0e7]}
