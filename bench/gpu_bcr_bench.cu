@@ -2,13 +2,15 @@
 // KKT-shaped SBT systems, with cudaEvents after a warm-up, and prints the factorization's FLOP count and rate.
 // Not a test: nothing here passes or fails (the residual is printed as a sanity check).
 //
-//   gpu_bcr_bench [--reps N] [--cpu] [--breakdown] [--lu own|cublas|nopivot] [--solve inverse|lu] [--profile] [D:B ...]
+//   gpu_bcr_bench [--reps N] [--cpu] [--breakdown] [--lu own|cublas|nopivot|own-nopivot] [--solve inverse|lu|kernel] [--profile] [D:B ...]
 //     --reps N      timed repetitions per size (default 5; the mean is printed)
 //     --cpu         also time the CPU BlockCyclicReduction (all OpenMP threads) on the same matrix
 //     --breakdown   also time the top level's cuBLAS batched primitives alone (getrf, getrs with 2B columns,
 //                   one strided-batched gemm), to show where a level's time goes
-//     --lu          which LU factors the blocks: own, cublas (the default) or nopivot (cuBLAS without pivoting)
-//     --solve       how the factors are applied: explicit inverses or getrs (default: the library's)
+//     --lu          which LU factors the blocks: own, cublas, nopivot (cuBLAS without pivoting) or own-nopivot
+//                   (our blocked one without pivoting); default: the library's
+//     --solve       how the factors are applied: explicit inverses, getrs, or our batched
+//                   triangular-solve kernel (default: the library's)
 //     --profile     also print the factorization's GPU time by phase (LU, getrs, Schur GEMMs, the rest),
 //                   from cudaEvents between its launches, of the last timed repetition
 //     D:B           sizes (default 101:96 251:96 64:188 251:188 1001:188 2501:188)
@@ -212,19 +214,23 @@ int main(int argc, char** argv) {
       cpu = true;
     } else if (arg == "--lu" && a + 1 < argc) {
       const std::string v = argv[++a];
-      if (v != "own" && v != "cublas" && v != "nopivot") {
-        std::fprintf(stderr, "gpu_bcr_bench: --lu takes own, cublas or nopivot, got '%s'\n", v.c_str());
+      if (v != "own" && v != "cublas" && v != "nopivot" && v != "own-nopivot") {
+        std::fprintf(stderr, "gpu_bcr_bench: --lu takes own, cublas, nopivot or own-nopivot, got '%s'\n", v.c_str());
         return 2;
       }
-      lu = v == "own" ? trajopt::gpu::BcrLu::Own
-           : v == "nopivot" ? trajopt::gpu::BcrLu::CublasNoPivot : trajopt::gpu::BcrLu::Cublas;
+      lu = v == "own"           ? trajopt::gpu::BcrLu::Own
+           : v == "nopivot"     ? trajopt::gpu::BcrLu::CublasNoPivot
+           : v == "own-nopivot" ? trajopt::gpu::BcrLu::OwnNoPivot
+                                : trajopt::gpu::BcrLu::Cublas;
     } else if (arg == "--solve" && a + 1 < argc) {
       const std::string v = argv[++a];
-      if (v != "inverse" && v != "lu") {
-        std::fprintf(stderr, "gpu_bcr_bench: --solve takes inverse or lu, got '%s'\n", v.c_str());
+      if (v != "inverse" && v != "lu" && v != "kernel") {
+        std::fprintf(stderr, "gpu_bcr_bench: --solve takes inverse, lu or kernel, got '%s'\n", v.c_str());
         return 2;
       }
-      solve_mode = v == "inverse" ? trajopt::gpu::BcrSolve::Inverse : trajopt::gpu::BcrSolve::Lu;
+      solve_mode = v == "inverse"  ? trajopt::gpu::BcrSolve::Inverse
+                   : v == "kernel" ? trajopt::gpu::BcrSolve::LuKernel
+                                   : trajopt::gpu::BcrSolve::Lu;
     } else if (arg == "--profile") {
       profile = true;
     } else if (arg == "--breakdown") {
@@ -232,7 +238,7 @@ int main(int argc, char** argv) {
     } else if (arg.find(':') != std::string::npos) {
       sizes.push_back({std::atol(arg.c_str()), std::atol(arg.c_str() + arg.find(':') + 1)});
     } else {
-      std::fprintf(stderr, "gpu_bcr_bench: unknown argument '%s' (usage: [--reps N] [--cpu] [--breakdown] [--lu own|cublas|nopivot] [--solve inverse|lu] [--profile] [D:B ...])\n",
+      std::fprintf(stderr, "gpu_bcr_bench: unknown argument '%s' (usage: [--reps N] [--cpu] [--breakdown] [--lu own|cublas|nopivot|own-nopivot] [--solve inverse|lu|kernel] [--profile] [D:B ...])\n",
                    arg.c_str());
       return 2;
     }
@@ -243,7 +249,7 @@ int main(int argc, char** argv) {
     cudaDeviceProp prop{};
     TRAJOPT_CUDA_CHECK(cudaGetDeviceProperties(&prop, 0));
     std::printf("device: %s, %d SMs; %d timed repetitions after one warm-up; 1 right-hand side; %s LU; %s solves\n",
-                prop.name, prop.multiProcessorCount, reps, lu == trajopt::gpu::BcrLu::Own ? "own" : lu == trajopt::gpu::BcrLu::Cublas ? "cuBLAS" : "cuBLAS unpivoted",
+                prop.name, prop.multiProcessorCount, reps, lu == trajopt::gpu::BcrLu::Own ? "own" : lu == trajopt::gpu::BcrLu::Cublas ? "cuBLAS" : lu == trajopt::gpu::BcrLu::OwnNoPivot ? "own blocked unpivoted" : "cuBLAS unpivoted",
                 solve_mode == trajopt::gpu::BcrSolve::Inverse ? "inverse" : "getrs");
     std::printf("%6s %5s %7s %12s %11s %9s %10s %10s %11s %9s\n", "D", "B", "levels", "factor GFLOP",
                 "factor ms", "GFLOP/s", "solve ms", "resid", "device MiB", cpu ? "cpu ms" : "");

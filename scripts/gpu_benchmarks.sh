@@ -16,8 +16,8 @@
 #      is what `scripts/update_results.py --gpu-only --gpu-summary FILE` merges into docs/results.md;
 #      suite_gpu.txt is its log. The runs' own folders stay on the machine (few files come back).
 #   7. (STEPS=bcr-modes, not in the default) the device BCR's modes side by side (docs/linear-algebra.md):
-#      gpu_bcr_bench --profile (factorization time by phase) for explicit-inverse and getrs solves with
-#      cuBLAS's pivoted LU and for both with its unpivoted LU, and `trajopt bench` of the
+#      gpu_bcr_bench --profile (factorization time by phase) for explicit-inverse, getrs and our kernel's
+#      solves with cuBLAS's pivoted LU and its unpivoted LU (BCR_MODES="SOLVE:LU ..." picks some), and `trajopt bench` of the
 #      humanoid at 1000 and 4000 frames on the CUDA backend in each (TRAJOPT_GPU_BCR_SOLVE / _LU; its "resid"
 #      column says whether the mode kept the KKT solves accurate).
 #
@@ -123,9 +123,10 @@ rm -rf "$suite_work"
 fi
 
 if has bcr-modes; then
-say "device BCR modes: solve by explicit inverses or getrs, pivoted or unpivoted LU"
-for cfg in "inverse cublas" "lu cublas" "inverse nopivot" "lu nopivot"; do
-  read -r solve lu <<< "$cfg"
+say "device BCR modes: solve by explicit inverses, getrs or our kernel, pivoted or unpivoted LU"
+# BCR_MODES: "SOLVE:LU ..." pairs (SOLVE inverse, lu or kernel; LU cublas, own or nopivot).
+for cfg in ${BCR_MODES:-inverse:cublas lu:cublas inverse:nopivot lu:nopivot kernel:nopivot kernel:cublas}; do
+  solve=${cfg%%:*} lu=${cfg##*:}
   timeout 60 "$BIN/gpu_bcr_bench" --solve "$solve" --lu "$lu" --profile --reps 3 126:120 126:188 1001:188 2>&1 |
     tee "$OUT/bcr_${solve}_${lu}.txt"
   TRAJOPT_GPU_BCR_SOLVE=$solve TRAJOPT_GPU_BCR_LU=$lu timeout 90 "$BIN/trajopt" -q bench configs/humanoid_walk.yaml \

@@ -2,12 +2,13 @@
 // independent block operations batched. Notation as there: level k holds M_k with D_k blocks; its odd blocks
 // d = 2j + 1 are eliminated, its even blocks e = 2i form M_{k+1}.
 //
-// Factorize, per level (8 launches, 9 with explicit inverses):
+// Factorize, per level (8 launches, 9 with explicit inverses; the small kernels of our own run one thread block
+// per 32 x 32 tile or slice of a block, since a level has as few as one block):
 //   prep      W_j = [L_{2j} | L_{2j+1}^T] (B x 2B; zero right half when L_{2j+1} does not exist),
 //             A'_i = A_{2i} (copied into M_{k+1}); with BcrSolve::Inverse the [L | L^T] go to a source
 //             buffer S_j instead and the level's inverse store gets I
 //   getrf     LU of the odd diagonal blocks, in place in M_k (cuBLAS getrfBatched unpivoted or with partial
-//             pivoting, or our pivoted batched_lu: DeviceBcr::set_lu)
+//             pivoting, our pivoted batched_lu or our blocked unpivoted batched_lu_nopivot: DeviceBcr::set_lu)
 //   check     zero pivots / non-finite factors -> one status word (atomicMin: lowest level, then block)
 //   getrs     W_j <- A_{2j+1}^{-1} W_j  =  [F_{2j} | G_{2j+2}],  F_e = A_{e+1}^{-1} L_e, G_e = A_{e-1}^{-1} L_{e-1}^T;
 //             with BcrSolve::Inverse: X_j <- A_{2j+1}^{-1} I (B columns instead of 2B), then W_j = X_j S_j, one
@@ -20,8 +21,8 @@
 //   forward  y_j = A_{2j+1}^{-1} r_{2j+1};  r'_i = r_{2i} - L_{2i-1} y_{i-1} - L_{2i}^T y_i
 //   last     x = A^{-1} r on the single block
 //   backward x_{2i} = x'_i;  x_{2j+1} = A_{2j+1}^{-1} (r_{2j+1} - L_{2j} x'_j - L_{2j+1}^T x'_{j+1})
-// where A^{-1} r is a strided-batched GEMM with the stored inverses (BcrSolve::Inverse) or getrs on the
-// LU factors (BcrSolve::Lu).
+// where A^{-1} r is a strided-batched GEMM with the stored inverses (BcrSolve::Inverse), getrs on the
+// LU factors (BcrSolve::Lu), or our batched triangular-solve kernel on them (BcrSolve::LuKernel).
 #include <cublas_v2.h>
 #include <cuda_runtime.h>
 
@@ -33,6 +34,8 @@
 #include <vector>
 
 #include "gpu/linalg/batched_lu.hpp"
+#include "gpu/linalg/batched_lu_nopivot.hpp"
+#include "gpu/linalg/batched_lu_solve.hpp"
 #include "gpu/linalg/bcr_errors.hpp"
 #include "gpu/linalg/device_bcr.hpp"
 #include "gpu/util/cuda_check.hpp"
@@ -52,63 +55,72 @@ __device__ __host__ inline u64 failure_key(int level, long block, bool non_finit
   return (static_cast<u64>(level) << 48) | (static_cast<u64>(block) << 1) | (non_finite ? 1ull : 0ull);
 }
 
-// One thread block per task. Tasks 0..n_odd-1 build W_j; tasks n_odd.. copy the even diagonal blocks into
-// the next level. Blocks are B x B column-major; `dk` is D_k, `dn` is D_{k+1}.
+// Thread block (task, tile): one kTile x kTile tile of one task (blockIdx.y = tile row * tiles + tile column,
+// `tiles` = ceil(B / kTile) a side; the blocks' tiles in parallel, not one block's tiles in turn). Tasks
+// 0..n_odd-1 build W_j; tasks n_odd.. copy the even diagonal blocks into the next level. Blocks are B x B
+// column-major; `dk` is D_k.
 __global__ void prep_level_kernel(const double* __restrict__ Mk, double* __restrict__ Mn, double* __restrict__ W,
-                                  double* __restrict__ I_out, int dk, int B, int n_odd) {
+                                  double* __restrict__ I_out, int dk, int B, int n_odd, int tiles) {
   const std::size_t BB = static_cast<std::size_t>(B) * B;
   const int task = blockIdx.x;
-  const int tid = threadIdx.y * blockDim.x + threadIdx.x;
-  const int nthreads = blockDim.x * blockDim.y;
+  const int bi = (blockIdx.y / tiles) * kTile, bj = (blockIdx.y % tiles) * kTile;  // tile's first row, column
+  // Copies the tile of src into dst (both B x B).
+  const auto copy_tile = [&](const double* src, double* dst) {
+    for (int y = threadIdx.y; y < kTile; y += blockDim.y) {
+      const int r = bi + threadIdx.x, c = bj + y;
+      if (r < B && c < B) dst[static_cast<std::size_t>(c) * B + r] = src[static_cast<std::size_t>(c) * B + r];
+    }
+  };
   if (task >= n_odd) {  // A'_i = A_{2i}
     const int i = task - n_odd;
-    const double* src = Mk + static_cast<std::size_t>(2 * i) * BB;
-    double* dst = Mn + static_cast<std::size_t>(i) * BB;
-    for (std::size_t t = tid; t < BB; t += nthreads) dst[t] = src[t];
+    copy_tile(Mk + static_cast<std::size_t>(2 * i) * BB, Mn + static_cast<std::size_t>(i) * BB);
     return;
   }
   const int j = task;
   const int d = 2 * j + 1;
   double* w = W + static_cast<std::size_t>(j) * 2 * BB;
-  const double* lo = Mk + static_cast<std::size_t>(dk + d - 1) * BB;  // L_{d-1}
-  for (std::size_t t = tid; t < BB; t += nthreads) w[t] = lo[t];
+  copy_tile(Mk + static_cast<std::size_t>(dk + d - 1) * BB, w);  // L_{d-1}
   if (I_out != nullptr) {  // the identity, whose solution is A_d^{-1}
     double* wi = I_out + static_cast<std::size_t>(j) * BB;
-    for (std::size_t t = tid; t < BB; t += nthreads) wi[t] = (t % (B + 1) == 0) ? 1.0 : 0.0;
+    for (int y = threadIdx.y; y < kTile; y += blockDim.y) {
+      const int r = bi + threadIdx.x, c = bj + y;
+      if (r < B && c < B) wi[static_cast<std::size_t>(c) * B + r] = r == c ? 1.0 : 0.0;
+    }
   }
   double* wt = w + BB;
   if (d + 1 >= dk) {  // no block below: that half of the right-hand side is zero
-    for (std::size_t t = tid; t < BB; t += nthreads) wt[t] = 0.0;
+    for (int y = threadIdx.y; y < kTile; y += blockDim.y) {
+      const int r = bi + threadIdx.x, c = bj + y;
+      if (r < B && c < B) wt[static_cast<std::size_t>(c) * B + r] = 0.0;
+    }
     return;
   }
   const double* up = Mk + static_cast<std::size_t>(dk + d) * BB;  // L_d, stored; we need L_d^T
+  // wt(r, c) = up(c, r) on this tile of wt: read the mirrored tile of `up` along its columns (coalesced), write
+  // it transposed.
   __shared__ double tile[kTile][kTile + 1];
-  for (int bi = 0; bi < B; bi += kTile) {      // destination rows
-    for (int bj = 0; bj < B; bj += kTile) {    // destination columns
-      // wt(r, c) = up(c, r): read a tile of `up` along its columns (coalesced), write it transposed.
-      for (int y = threadIdx.y; y < kTile; y += blockDim.y) {
-        const int src_row = bj + threadIdx.x, src_col = bi + y;
-        if (src_row < B && src_col < B) tile[y][threadIdx.x] = up[static_cast<std::size_t>(src_col) * B + src_row];
-      }
-      __syncthreads();
-      for (int y = threadIdx.y; y < kTile; y += blockDim.y) {
-        const int dst_row = bi + threadIdx.x, dst_col = bj + y;
-        if (dst_row < B && dst_col < B) wt[static_cast<std::size_t>(dst_col) * B + dst_row] = tile[threadIdx.x][y];
-      }
-      __syncthreads();
-    }
+  for (int y = threadIdx.y; y < kTile; y += blockDim.y) {
+    const int src_row = bj + threadIdx.x, src_col = bi + y;
+    if (src_row < B && src_col < B) tile[y][threadIdx.x] = up[static_cast<std::size_t>(src_col) * B + src_row];
+  }
+  __syncthreads();
+  for (int y = threadIdx.y; y < kTile; y += blockDim.y) {
+    const int dst_row = bi + threadIdx.x, dst_col = bj + y;
+    if (dst_row < B && dst_col < B) wt[static_cast<std::size_t>(dst_col) * B + dst_row] = tile[threadIdx.x][y];
   }
 }
 
-// One thread block per factorized block: flags an exactly zero U pivot or any non-finite factor entry.
-// Block j of the batch is block first + stride * j of level `level`.
+// Thread block (factor, slice): flags an exactly zero U pivot or any non-finite factor entry in its slice of
+// the factor (gridDim.y slices). Factor j of the batch is block first + stride * j of level `level`.
 __global__ void check_factors_kernel(const double* const* __restrict__ factors, int B, int level, int first,
                                      int stride, u64* __restrict__ status) {
   const double* f = factors[blockIdx.x];
   const std::size_t BB = static_cast<std::size_t>(B) * B;
+  const std::size_t slice = (BB + gridDim.y - 1) / gridDim.y;
+  const std::size_t begin = blockIdx.y * slice, end = min(BB, begin + slice);
   int non_finite = 0;
   int zero_pivot = 0;
-  for (std::size_t t = threadIdx.x; t < BB; t += blockDim.x) {
+  for (std::size_t t = begin + threadIdx.x; t < end; t += blockDim.x) {
     const double v = f[t];
     if (!isfinite(v)) non_finite = 1;
     if (t % (B + 1) == 0 && v == 0.0) zero_pivot = 1;  // diagonal entries: t = c * B + c
@@ -129,17 +141,30 @@ __global__ void identity_kernel(double* __restrict__ a, int B) {
     a[t] = (t % (B + 1) == 0) ? 1.0 : 0.0;
 }
 
-// a <- (a + a^T) / 2 for each of the blocks of Mn (one thread block per block; each pair (r > c) by one thread).
-__global__ void symmetrize_kernel(double* __restrict__ Mn, int B) {
+// a <- (a + a^T) / 2 for each block of Mn. Thread block (block, pair): pair indexes the tile pairs (ti <= tj) of
+// the `tiles` x `tiles` tiling; both tiles go through shared memory, so that every read and write is along
+// columns (coalesced). A diagonal tile is its own mirror.
+__global__ void symmetrize_kernel(double* __restrict__ Mn, int B, int tiles) {
   double* a = Mn + static_cast<std::size_t>(blockIdx.x) * B * B;
-  const std::size_t BB = static_cast<std::size_t>(B) * B;
-  for (std::size_t t = threadIdx.x; t < BB; t += blockDim.x) {
-    const std::size_t c = t / B, r = t % B;
-    if (r > c) {
-      const double v = 0.5 * (a[c * B + r] + a[r * B + c]);
-      a[c * B + r] = v;
-      a[r * B + c] = v;
-    }
+  int ti = 0, pair = blockIdx.y;  // pair -> (ti, tj), row ti holding tiles - ti pairs
+  while (pair >= tiles - ti) {
+    pair -= tiles - ti;
+    ++ti;
+  }
+  const int tj = ti + pair;
+  const int bi = ti * kTile, bj = tj * kTile;  // tile (bi, bj) above the diagonal, (bj, bi) its mirror
+  __shared__ double upper[kTile][kTile + 1], lower[kTile][kTile + 1];
+  for (int y = threadIdx.y; y < kTile; y += blockDim.y) {
+    const int x = threadIdx.x;
+    if (bi + x < B && bj + y < B) upper[y][x] = a[static_cast<std::size_t>(bj + y) * B + bi + x];  // a(bi+x, bj+y)
+    if (bj + x < B && bi + y < B) lower[y][x] = a[static_cast<std::size_t>(bi + y) * B + bj + x];  // a(bj+x, bi+y)
+  }
+  __syncthreads();
+  for (int y = threadIdx.y; y < kTile; y += blockDim.y) {
+    const int x = threadIdx.x;
+    // a(bi+x, bj+y) and its mirror a(bj+y, bi+x) = lower[x][y]
+    if (bi + x < B && bj + y < B) a[static_cast<std::size_t>(bj + y) * B + bi + x] = 0.5 * (upper[y][x] + lower[x][y]);
+    if (bj + x < B && bi + y < B) a[static_cast<std::size_t>(bi + y) * B + bj + x] = 0.5 * (lower[y][x] + upper[x][y]);
   }
 }
 
@@ -219,6 +244,30 @@ struct DeviceBcr::Impl {
   DeviceBuffer<double*> sptrs;      // y_j pointers, then per level the odd (or last: single) block pointers of r_k
   std::vector<std::size_t> rptr_off;
 
+  // Solve graphs (set_graphs): the captured solve levels for graph_m columns on graph_stream, valid while
+  // graph_generation == generation.
+  bool graphs = kDefaultBcrGraphs;
+  std::string graph_failure;        // why capture failed (graphs turned off), empty while it has not
+  long generation = 0;
+  cudaGraphExec_t graph = nullptr;
+  int graph_m = 0;
+  cudaStream_t graph_stream = nullptr;
+  long graph_generation = -1;
+  void drop_graph() {
+    if (graph != nullptr) cudaGraphExecDestroy(graph);
+    graph = nullptr;
+  }
+  void run_solve(int mi, cudaStream_t stream);
+  void solve_levels(int mi, cudaStream_t stream);
+
+  // cuBLAS's workspace, ours: cublasSetStream resets the handle to its default pool, and a captured
+  // cuBLAS call must not allocate (cuBLAS documentation, "CUDA Graphs Support").
+  DeviceBuffer<unsigned char> cublas_workspace;
+  void bind_stream(cudaStream_t stream) {
+    TRAJOPT_CUBLAS_CHECK(cublasSetStream(handle, stream));
+    TRAJOPT_CUBLAS_CHECK(cublasSetWorkspace(handle, cublas_workspace.data(), cublas_workspace.size()));
+  }
+
   // Profiling: events recorded after each phase of factorize; the phase of each interval.
   bool profiling = false;
   std::vector<cudaEvent_t> events;
@@ -227,6 +276,7 @@ struct DeviceBcr::Impl {
   BcrProfile last_profile;
 
   ~Impl() {
+    drop_graph();
     for (cudaEvent_t e : events) cudaEventDestroy(e);
     if (handle) cublasDestroy(handle);
   }
@@ -256,20 +306,34 @@ struct DeviceBcr::Impl {
     }
   }
 
-  // LU of `batch` blocks of size Bi behind the device pointers `fac`, pivots into `piv`.
+  [[nodiscard]] bool unpivoted() const { return lu == BcrLu::CublasNoPivot || lu == BcrLu::OwnNoPivot; }
+
+  // LU of `batch` blocks of size Bi behind the device pointers `fac`, pivots into `piv` (unless unpivoted).
   void getrf(double* const* fac, int Bi, int* piv, int batch, cudaStream_t stream) {
     if (lu == BcrLu::Own) {
       batched_lu(fac, Bi, piv, batch, stream);
-    } else if (lu == BcrLu::CublasNoPivot) {
+    } else if (lu == BcrLu::OwnNoPivot && Bi <= kLuNoPivotMaxBlock) {
+      batched_lu_nopivot(fac, Bi, batch, stream);
+    } else if (unpivoted()) {
       TRAJOPT_CUBLAS_CHECK(cublasDgetrfBatched(handle, Bi, fac, Bi, nullptr, info.data(), batch));
     } else {
       TRAJOPT_CUBLAS_CHECK(cublasDgetrfBatched(handle, Bi, fac, Bi, piv, info.data(), batch));
     }
   }
 
+  // The solves' A^{-1} X: our kernel where the mode and the shape allow it (BcrSolve::LuKernel), else getrs.
+  void solve_blocks(double* const* fac, const int* p, double* const* rhs, int Bi, int m, int ldb, int batch,
+                    cudaStream_t stream) {
+    if (solve == BcrSolve::LuKernel && m <= kLuSolveMaxColumns && Bi <= kLuSolveMaxBlock) {
+      batched_lu_solve(fac, unpivoted() ? nullptr : p, rhs, Bi, m, ldb, batch, stream);
+      return;
+    }
+    getrs(fac, p, rhs, Bi, m, ldb, batch);
+  }
+
   // A^{-1} X for `batch` factorized blocks behind `fac` and right-hand sides behind `rhs` (m columns, ld ldb).
   void getrs(double* const* fac, const int* p, double* const* rhs, int Bi, int m, int ldb, int batch) {
-    if (lu == BcrLu::CublasNoPivot) {  // L U X = R: two triangular solves, no row interchanges
+    if (unpivoted()) {  // L U X = R: two triangular solves, no row interchanges
       const double one = 1.0;
       TRAJOPT_CUBLAS_CHECK(cublasDtrsmBatched(handle, CUBLAS_SIDE_LEFT, CUBLAS_FILL_MODE_LOWER, CUBLAS_OP_N,
                                               CUBLAS_DIAG_UNIT, Bi, m, &one, fac, Bi, rhs, ldb, batch));
@@ -294,7 +358,9 @@ struct DeviceBcr::Impl {
   [[nodiscard]] long ld_y() const { return n_odd0 * B; }
 
   void ensure_handle() {
-    if (!handle) TRAJOPT_CUBLAS_CHECK(cublasCreate(&handle));
+    if (handle) return;
+    TRAJOPT_CUBLAS_CHECK(cublasCreate(&handle));
+    cublas_workspace.resize(std::size_t{4} << 20);  // 4 MiB: what cuBLAS asks for below Hopper's 32 (its docs)
   }
 
   // Allocates the levels for (D, B) and the solve mode; nothing when they are unchanged.
@@ -304,6 +370,7 @@ struct DeviceBcr::Impl {
     D = num_blocks;
     B = block_size;
     shaped_inverse = inverse;
+    ++generation;
     dk.assign(1, D);
     while (dk.back() > 1) dk.push_back((dk.back() + 1) / 2);
     const int L = last();
@@ -350,6 +417,7 @@ struct DeviceBcr::Impl {
   // Sizes the right-hand-side workspaces for m columns (grows only).
   void reserve_rhs(long m) {
     if (m <= m_cap) return;
+    ++generation;
     const int L = last();
     rhs_off.resize(dk.size());
     std::size_t total = 0;
@@ -393,12 +461,14 @@ DeviceBcr& DeviceBcr::operator=(DeviceBcr&&) noexcept = default;
 void DeviceBcr::set_lu(BcrLu lu) {
   if (!impl_) impl_ = std::make_unique<Impl>();
   impl_->lu = lu;
+  ++impl_->generation;  // the solves' kernels depend on it (pivots or none)
 }
 BcrLu DeviceBcr::lu() const { return impl_ ? impl_->lu : kDefaultBcrLu; }
 
 void DeviceBcr::set_solve(BcrSolve solve) {
   if (!impl_) impl_ = std::make_unique<Impl>();
   impl_->solve = solve;
+  ++impl_->generation;
   impl_->factorized = false;  // the factors of the other mode lack (or ignore) the inverses
 }
 BcrSolve DeviceBcr::solve_mode() const { return impl_ ? impl_->solve : kDefaultBcrSolve; }
@@ -408,6 +478,13 @@ void DeviceBcr::set_profiling(bool on) {
   impl_->profiling = on;
 }
 BcrProfile DeviceBcr::profile() const { return impl_ ? impl_->last_profile : BcrProfile{}; }
+
+void DeviceBcr::set_graphs(bool on) {
+  if (!impl_) impl_ = std::make_unique<Impl>();
+  impl_->graphs = on;
+}
+bool DeviceBcr::graphs() const { return impl_ ? impl_->graphs : kDefaultBcrGraphs; }
+std::string DeviceBcr::graph_failure() const { return impl_ ? impl_->graph_failure : std::string(); }
 
 bool DeviceBcr::factorized() const { return impl_ && impl_->factorized; }
 long DeviceBcr::num_blocks() const { return impl_ ? impl_->D : 0; }
@@ -434,7 +511,7 @@ void DeviceBcr::factorize(const double* A, long D, long B, void* stream_ptr) {
   to_int(static_cast<std::size_t>(D) * static_cast<std::size_t>(B), "D * B");
   const auto stream = static_cast<cudaStream_t>(stream_ptr);
   s.ensure_handle();
-  TRAJOPT_CUBLAS_CHECK(cublasSetStream(s.handle, stream));
+  s.bind_stream(stream);
   s.shape(D, B);
 
   const int Bi = static_cast<int>(B);
@@ -443,6 +520,9 @@ void DeviceBcr::factorize(const double* A, long D, long B, void* stream_ptr) {
   const long long sW = 2 * sBB;  // stride between the W_j
   const bool inverse = s.solve == BcrSolve::Inverse;
   const int L = s.last();
+  const int tiles = (Bi + kTile - 1) / kTile;  // tiles a side of a block, for the tiled kernels
+  // Slices a factor's check is split into: about 4096 entries each, so that few large blocks still fill the card.
+  const int check_slices = static_cast<int>(std::min<std::size_t>(64, (BB + 4095) / 4096));
   s.n_marks = 0;
   s.mark(Impl::kOther, stream);
   TRAJOPT_CUDA_CHECK(cudaMemcpyAsync(s.mat(0), A, static_cast<std::size_t>(2 * D - 1) * BB * sizeof(double),
@@ -461,13 +541,13 @@ void DeviceBcr::factorize(const double* A, long D, long B, void* stream_ptr) {
     double* const* fac = s.ptrs.data() + s.fac_off[k];
     int* piv = s.piv.data() + s.piv_off[k];
 
-    prep_level_kernel<<<n_odd + n_even, dim3(kTile, 8), 0, stream>>>(Mk, Mn, inverse ? s.S.data() : s.W.data(),
-                                                                      inverse ? s.inverses(k) : nullptr, dk, Bi, n_odd);
+    prep_level_kernel<<<dim3(n_odd + n_even, tiles * tiles), dim3(kTile, 8), 0, stream>>>(
+        Mk, Mn, inverse ? s.S.data() : s.W.data(), inverse ? s.inverses(k) : nullptr, dk, Bi, n_odd, tiles);
     TRAJOPT_CUDA_CHECK_LAUNCH();
     s.mark(Impl::kOther, stream);
     s.getrf(fac, Bi, piv, n_odd, stream);
     s.mark(Impl::kLu, stream);
-    check_factors_kernel<<<n_odd, kThreads, 0, stream>>>(fac, Bi, k, 1, 2, s.status.data());
+    check_factors_kernel<<<dim3(n_odd, check_slices), kThreads, 0, stream>>>(fac, Bi, k, 1, 2, s.status.data());
     TRAJOPT_CUDA_CHECK_LAUNCH();
     s.mark(Impl::kOther, stream);
     if (inverse) {  // X_j = A_{2j+1}^{-1} (kept for the solves), then W_j = X_j S_j
@@ -496,7 +576,7 @@ void DeviceBcr::factorize(const double* A, long D, long B, void* stream_ptr) {
           sW, &zero, Mn + dn * BB, Bi, sBB, dn - 1));
     }
     s.mark(Impl::kSchur, stream);
-    symmetrize_kernel<<<n_even, kThreads, 0, stream>>>(Mn, Bi);
+    symmetrize_kernel<<<dim3(n_even, tiles * (tiles + 1) / 2), dim3(kTile, 8), 0, stream>>>(Mn, Bi, tiles);
     TRAJOPT_CUDA_CHECK_LAUNCH();
     s.mark(Impl::kOther, stream);
   }
@@ -504,7 +584,7 @@ void DeviceBcr::factorize(const double* A, long D, long B, void* stream_ptr) {
   double* const* fac_last = s.ptrs.data() + s.fac_off[L];
   s.getrf(fac_last, Bi, s.piv.data() + s.piv_off[L], 1, stream);
   s.mark(Impl::kLu, stream);
-  check_factors_kernel<<<1, kThreads, 0, stream>>>(fac_last, Bi, L, 0, 1, s.status.data());
+  check_factors_kernel<<<dim3(1, check_slices), kThreads, 0, stream>>>(fac_last, Bi, L, 0, 1, s.status.data());
   TRAJOPT_CUDA_CHECK_LAUNCH();
   if (inverse) {
     const int grid = static_cast<int>(std::min<std::size_t>((BB + kThreads - 1) / kThreads, 1024));
@@ -536,20 +616,63 @@ void DeviceBcr::solve_in_place(double* b, long m, void* stream_ptr) {
   Impl& s = *impl_;
   to_int(static_cast<std::size_t>(m), "m");
   const auto stream = static_cast<cudaStream_t>(stream_ptr);
-  TRAJOPT_CUBLAS_CHECK(cublasSetStream(s.handle, stream));
+  s.bind_stream(stream);
   s.reserve_rhs(m);
 
+  const std::size_t n = static_cast<std::size_t>(s.D * s.B);
+  // Our own copy of b: every pointer array then stays fixed between calls (ld D B either way), which is also what
+  // lets one captured graph serve every solve of a shape.
+  TRAJOPT_CUDA_CHECK(cudaMemcpyAsync(s.rhs_of(0), b, n * m * sizeof(double), cudaMemcpyDeviceToDevice, stream));
+  s.run_solve(static_cast<int>(m), stream);
+  TRAJOPT_CUDA_CHECK(cudaMemcpyAsync(b, s.rhs_of(0), n * m * sizeof(double), cudaMemcpyDeviceToDevice, stream));
+}
+
+// The solve's levels on our right-hand-side buffers: launched directly, or captured once into a CUDA graph and
+// replayed (graphs on, a stream of our own: the legacy default stream cannot be captured). The graph holds the
+// pointers of this shape and m; shape changes and mode changes bump `generation`, which retires it.
+void DeviceBcr::Impl::run_solve(int mi, cudaStream_t stream) {
+  if (!graphs || stream == nullptr) {
+    solve_levels(mi, stream);
+    return;
+  }
+  if (graph == nullptr || graph_m != mi || graph_stream != stream || graph_generation != generation) {
+    drop_graph();
+    TRAJOPT_CUDA_CHECK(cudaStreamBeginCapture(stream, cudaStreamCaptureModeThreadLocal));
+    cudaGraph_t captured = nullptr;
+    bool recorded = true;
+    try {
+      solve_levels(mi, stream);
+    } catch (const std::exception&) {
+      recorded = false;  // a call capture does not allow (nothing ran): solve directly from now on
+    }
+    const cudaError_t ended = cudaStreamEndCapture(stream, &captured);  // the stream is usable again either way
+    cudaError_t instantiated = cudaErrorUnknown;
+    if (recorded && ended == cudaSuccess && captured != nullptr) instantiated = cudaGraphInstantiate(&graph, captured, 0);
+    if (captured != nullptr) cudaGraphDestroy(captured);
+    if (instantiated != cudaSuccess) {
+      graph = nullptr;
+      graphs = false;
+      graph_failure = cudaGetErrorString(recorded && ended == cudaSuccess ? instantiated : ended);
+      (void)cudaGetLastError();  // the capture's error is not the solve's
+      solve_levels(mi, stream);
+      return;
+    }
+    graph_m = mi;
+    graph_stream = stream;
+    graph_generation = generation;
+  }
+  TRAJOPT_CUDA_CHECK(cudaGraphLaunch(graph, stream));
+}
+
+void DeviceBcr::Impl::solve_levels(int mi, cudaStream_t stream) {
+  Impl& s = *this;
   const int Bi = static_cast<int>(s.B);
-  const int mi = static_cast<int>(m);
   const std::size_t BB = s.bb();
   const auto sBB = static_cast<long long>(BB);
   const auto sB = static_cast<long long>(s.B);
   const int L = s.last();
   const bool inverse = s.solve == BcrSolve::Inverse;
   const double one = 1.0, minus_one = -1.0;
-  const std::size_t n = static_cast<std::size_t>(s.D * s.B);
-  // Our own copy of b: every pointer array then stays fixed between calls (ld D B either way).
-  TRAJOPT_CUDA_CHECK(cudaMemcpyAsync(s.rhs_of(0), b, n * m * sizeof(double), cudaMemcpyDeviceToDevice, stream));
   const int ldy = static_cast<int>(s.ld_y());
   double* y = s.y.data();
   double* const* y_ptrs = s.sptrs.data();
@@ -568,7 +691,7 @@ void DeviceBcr::solve_in_place(double* b, long m, void* stream_ptr) {
     } else {
       split_rhs_kernel<<<n_odd + n_even, kThreads, 0, stream>>>(r, y, rn, Bi, mi, n_odd, ldr, ldy, ldn);
       TRAJOPT_CUDA_CHECK_LAUNCH();
-      s.getrs(s.ptrs.data() + s.fac_off[k], s.piv.data() + s.piv_off[k], y_ptrs, Bi, mi, ldy, n_odd);
+      s.solve_blocks(s.ptrs.data() + s.fac_off[k], s.piv.data() + s.piv_off[k], y_ptrs, Bi, mi, ldy, n_odd, stream);
     }
     // r'_i -= L_{2i-1} y_{i-1},  i = 1 .. n_even-1
     if (n_even > 1) {
@@ -583,9 +706,11 @@ void DeviceBcr::solve_in_place(double* b, long m, void* stream_ptr) {
   if (inverse) {  // x = A^{-1} r on the single block: into y, then back (ld B there)
     s.apply_inverses(s.inverses(L), s.rhs_of(L), Bi, sBB, y, ldy, sB, mi, 1);
     TRAJOPT_CUDA_CHECK(cudaMemcpy2DAsync(s.rhs_of(L), s.B * sizeof(double), y, ldy * sizeof(double),
-                                         s.B * sizeof(double), m, cudaMemcpyDeviceToDevice, stream));
+                                         s.B * sizeof(double), static_cast<std::size_t>(mi),
+                                         cudaMemcpyDeviceToDevice, stream));
   } else {
-    s.getrs(s.ptrs.data() + s.fac_off[L], s.piv.data() + s.piv_off[L], s.sptrs.data() + s.rptr_off[L], Bi, mi, Bi, 1);
+    s.solve_blocks(s.ptrs.data() + s.fac_off[L], s.piv.data() + s.piv_off[L], s.sptrs.data() + s.rptr_off[L], Bi, mi,
+                   Bi, 1, stream);
   }
   for (int k = L; k-- > 0;) {
     const int dk = static_cast<int>(s.dk[k]);
@@ -607,13 +732,12 @@ void DeviceBcr::solve_in_place(double* b, long m, void* stream_ptr) {
     if (inverse) {
       s.apply_inverses(s.inverses(k), r + s.B, ldr, 2 * sB, y, ldy, sB, mi, n_odd);
     } else {
-      s.getrs(s.ptrs.data() + s.fac_off[k], s.piv.data() + s.piv_off[k], s.sptrs.data() + s.rptr_off[k], Bi, mi, ldr,
-              n_odd);
+      s.solve_blocks(s.ptrs.data() + s.fac_off[k], s.piv.data() + s.piv_off[k], s.sptrs.data() + s.rptr_off[k], Bi,
+                     mi, ldr, n_odd, stream);
     }
     merge_kernel<<<n_even + (inverse ? n_odd : 0), kThreads, 0, stream>>>(r, xn, y, Bi, mi, n_even, ldr, ldn, ldy);
     TRAJOPT_CUDA_CHECK_LAUNCH();
   }
-  TRAJOPT_CUDA_CHECK(cudaMemcpyAsync(b, s.rhs_of(0), n * m * sizeof(double), cudaMemcpyDeviceToDevice, stream));
 }
 
 }  // namespace trajopt::gpu

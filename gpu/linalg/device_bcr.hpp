@@ -10,6 +10,7 @@
 // Plain C++ header (pimpl), so the apps compiled by g++ may include it.
 #include <cstddef>
 #include <memory>
+#include <string>
 
 namespace trajopt::gpu {
 
@@ -19,15 +20,20 @@ namespace trajopt::gpu {
 // triangular solves). The blocks of a quasi-definite KKT system (H + gamma D over -delta I) are
 // all factorizable without pivoting, and measured on the humanoid's KKT systems the unpivoted
 // factors are the more accurate ones: row interchanges mix the -delta I rows into the H rows.
+// OwnNoPivot: our blocked LU without pivoting (gpu/linalg/batched_lu_nopivot.hpp; cuBLAS's unpivoted
+// getrf for blocks above kLuNoPivotMaxBlock), the same factors as CublasNoPivot up to rounding.
 // An exactly zero pivot (a system that is not quasi-definite) is reported as a singular block.
-enum class BcrLu { Own, Cublas, CublasNoPivot };
+enum class BcrLu { Own, Cublas, CublasNoPivot, OwnNoPivot };
 
 // How the factorized blocks are applied. Inverse: factorize forms each factorized block's explicit
 // inverse (getrs on I, B columns) and multiplies the off-diagonal blocks by it (one strided-batched
 // GEMM) instead of running getrs on them (2B columns), and every solve level is strided-batched
 // GEMMs only; Lu: getrs on the LU factors throughout, as the CPU BCR does (two batched getrs a solve
-// level, latency-bound). The solutions agree to rounding; the solver refines either.
-enum class BcrSolve { Inverse, Lu };
+// level, latency-bound); LuKernel: as Lu, but the solves' few-column right-hand sides (at most
+// kLuSolveMaxColumns, gpu/linalg/batched_lu_solve.hpp) go through our batched triangular-solve kernel,
+// one launch a level instead of cuBLAS's general trsm or getrs (the factorization's 2B-column solves
+// stay cuBLAS's). The solutions agree to rounding; the solver refines either.
+enum class BcrSolve { Inverse, Lu, LuKernel };
 // What a new DeviceBcr (and so the CUDA backend) uses (docs/performance.md, "Device BCR modes
 // measured", 2026-12-21): the unpivoted LU applied by triangular solves took the humanoid's
 // iteration at 1000 frames from 51.6 to 25.6 ms and its KKT solves' relative residual from 1.3e-5
@@ -35,6 +41,10 @@ enum class BcrSolve { Inverse, Lu };
 // 5e4 there (the explicit inverses of ill-conditioned blocks), which refinement cannot repair.
 inline constexpr BcrLu kDefaultBcrLu = BcrLu::CublasNoPivot;
 inline constexpr BcrSolve kDefaultBcrSolve = BcrSolve::Lu;
+// Solve graphs (set_graphs) for a new DeviceBcr. BcrLu::OwnNoPivot, BcrSolve::LuKernel and the graphs were written
+// on 2026-12-22 without a GPU to run them (their tests and the bench's A/B modes are in place): the defaults
+// stay as measured until they have run.
+inline constexpr bool kDefaultBcrGraphs = false;
 
 // GPU time of factorize's phases, summed over the levels of the last factorize (cudaEvents between
 // the launches; only with set_profiling(true), which costs an event record a phase).
@@ -72,6 +82,13 @@ class DeviceBcr {
   [[nodiscard]] BcrLu lu() const;
   void set_solve(BcrSolve solve);
   [[nodiscard]] BcrSolve solve_mode() const;
+  // Solves on a stream of the caller's (not the legacy default stream) capture their level loop into a CUDA graph
+  // at the first solve of a shape and m and replay it afterwards: one launch instead of eight a level (default:
+  // kDefaultBcrGraphs); off runs the same launches directly (the results are the same bits). Where capture
+  // fails, graphs turn off (graphs() false) and graph_failure() says why; that solve and later ones run directly.
+  void set_graphs(bool on);
+  [[nodiscard]] bool graphs() const;
+  [[nodiscard]] std::string graph_failure() const;
   void set_profiling(bool on);
   [[nodiscard]] BcrProfile profile() const;  // of the last factorize with profiling on
 

@@ -70,15 +70,18 @@ E choice_from_environment(const char* name, E fallback, std::initializer_list<st
   throw std::invalid_argument(std::string(name) + " must be one of " + names + ", got '" + s + "'");
 }
 
-// TRAJOPT_GPU_BCR_SOLVE=lu|inverse: how the device BCR applies its factors; TRAJOPT_GPU_BCR_LU=
-// cublas|own|nopivot: which LU it uses (gpu/linalg/device_bcr.hpp: the defaults and why). For A/B
-// measurements of one binary, not task settings.
+// TRAJOPT_GPU_BCR_SOLVE=lu|kernel|inverse: how the device BCR applies its factors; TRAJOPT_GPU_BCR_LU=
+// cublas|own|nopivot|own-nopivot: which LU it uses (gpu/linalg/device_bcr.hpp: the defaults and why);
+// TRAJOPT_GPU_BCR_GRAPH=on|off: whether its solves replay CUDA graphs. For A/B measurements of one binary,
+// not task settings.
 BcrSolve bcr_solve_from_environment() {
-  return choice_from_environment("TRAJOPT_GPU_BCR_SOLVE", kDefaultBcrSolve, {{"lu", BcrSolve::Lu}, {"inverse", BcrSolve::Inverse}});
+  return choice_from_environment("TRAJOPT_GPU_BCR_SOLVE", kDefaultBcrSolve,
+                                 {{"lu", BcrSolve::Lu}, {"kernel", BcrSolve::LuKernel}, {"inverse", BcrSolve::Inverse}});
 }
 BcrLu bcr_lu_from_environment() {
   return choice_from_environment("TRAJOPT_GPU_BCR_LU", kDefaultBcrLu,
-                                 {{"cublas", BcrLu::Cublas}, {"own", BcrLu::Own}, {"nopivot", BcrLu::CublasNoPivot}});
+                                 {{"cublas", BcrLu::Cublas}, {"own", BcrLu::Own}, {"nopivot", BcrLu::CublasNoPivot},
+                                  {"own-nopivot", BcrLu::OwnNoPivot}});
 }
 
 void difference(const double* b, const double* y, double* out, long size, cudaStream_t stream) {
@@ -138,6 +141,7 @@ struct CudaBackend::Impl {
     for (auto& e : ev) TRAJOPT_CUDA_CHECK(cudaEventCreate(&e));
     bcr.set_solve(bcr_solve_from_environment());
     bcr.set_lu(bcr_lu_from_environment());
+    bcr.set_graphs(choice_from_environment("TRAJOPT_GPU_BCR_GRAPH", kDefaultBcrGraphs, {{"on", true}, {"off", false}}));
     C.resize(static_cast<std::size_t>(size));
     Ctrial.resize(static_cast<std::size_t>(size));
   }

@@ -26,8 +26,8 @@ using gpu::BcrLu;
 using gpu::BcrSolve;
 using gpu::DeviceBcr;
 
-// The factorizations of the diagonal blocks (ours, gpu/linalg/batched_lu.hpp, and cuBLAS's) and the two ways
-// a solve applies them (explicit inverses and getrs on the LU factors).
+// The factorizations of the diagonal blocks (ours, gpu/linalg/batched_lu.hpp, and cuBLAS's) and the three ways
+// a solve applies them (explicit inverses, cuBLAS's getrs or trsm on the LU factors, our kernel on them).
 struct BcrConfig {
   BcrLu lu;
   BcrSolve solve;
@@ -37,7 +37,13 @@ constexpr BcrConfig kConfigs[] = {{BcrLu::Cublas, BcrSolve::Inverse, "cuBLAS LU,
                                   {BcrLu::Own, BcrSolve::Inverse, "own LU, inverse solves"},
                                   {BcrLu::Cublas, BcrSolve::Lu, "cuBLAS LU, getrs solves"},
                                   // The default: every system here is diagonally dominant or quasi-definite.
-                                  {BcrLu::CublasNoPivot, BcrSolve::Lu, "cuBLAS LU without pivoting, triangular solves"}};
+                                  {BcrLu::CublasNoPivot, BcrSolve::Lu, "cuBLAS LU without pivoting, triangular solves"},
+                                  // Our batched triangular-solve kernel, on unpivoted and on pivoted factors.
+                                  {BcrLu::CublasNoPivot, BcrSolve::LuKernel, "cuBLAS LU without pivoting, our solve kernel"},
+                                  {BcrLu::Cublas, BcrSolve::LuKernel, "cuBLAS LU, our solve kernel"},
+                                  // Our blocked LU without pivoting, with either solve.
+                                  {BcrLu::OwnNoPivot, BcrSolve::LuKernel, "own blocked LU without pivoting, our solve kernel"},
+                                  {BcrLu::OwnNoPivot, BcrSolve::Lu, "own blocked LU without pivoting, triangular solves"}};
 void configure(DeviceBcr& bcr, const BcrConfig& c) {
   bcr.set_lu(c.lu);
   bcr.set_solve(c.solve);
@@ -201,16 +207,18 @@ TEST(DeviceBcr, SwitchesSolveModesAndProfilesOnRequest) {
   EXPECT_LT(rel_residual(A, device_solve(bcr, A, b), b), 1e-10);
 }
 
-// cuBLAS's LU without pivoting (BcrLu::CublasNoPivot, the default) on the systems where no pivoting is stable:
-// diagonally dominant ones, definite and indefinite, with both solve modes.
+// The LUs without pivoting (cuBLAS's, BcrLu::CublasNoPivot, and our blocked one, BcrLu::OwnNoPivot) on the systems
+// where no pivoting is stable: diagonally dominant ones, definite and indefinite, with every solve mode.
 TEST(DeviceBcr, UnpivotedLuSolvesDiagonallyDominantSystems) {
   SKIP_WITHOUT_GPU();
   SbtRng rng(19);
   for (const bool spd : {true, false}) {
     const SbtMatrix A = testing::random_dominant_sbt(33, 10, spd, rng);
-    for (const BcrSolve solve : {BcrSolve::Inverse, BcrSolve::Lu}) {
-      SCOPED_TRACE(std::string(spd ? "SPD" : "indefinite") + (solve == BcrSolve::Inverse ? ", inverse" : ", getrs"));
+    for (const BcrSolve solve : {BcrSolve::Inverse, BcrSolve::Lu, BcrSolve::LuKernel}) {
+      SCOPED_TRACE(std::string(spd ? "SPD" : "indefinite") +
+                   (solve == BcrSolve::Inverse ? ", inverse" : solve == BcrSolve::Lu ? ", getrs" : ", kernel"));
       expect_matches_cpu(A, rng, BcrConfig{BcrLu::CublasNoPivot, solve, "cuBLAS LU without pivoting"});
+      expect_matches_cpu(A, rng, BcrConfig{BcrLu::OwnNoPivot, solve, "own blocked LU without pivoting"});
     }
   }
 }
@@ -250,6 +258,46 @@ TEST(DeviceBcr, RunsOnAUserStream) {
   db.download_async(x.data(), static_cast<std::size_t>(x.size()), stream);
   ASSERT_EQ(cudaStreamSynchronize(stream), cudaSuccess);
   EXPECT_LT(rel_residual(A, x, b), 1e-10);
+  cudaStreamDestroy(stream);
+}
+
+// Solve graphs (DeviceBcr::set_graphs): on a user stream the first solve of a shape is captured and later ones
+// replay it. Replays must give the bits of direct launches, see new factors of the same shape (the graph holds
+// pointers, not values), and be retired by a new shape or m, in every configuration.
+TEST(DeviceBcr, GraphReplaysGiveTheBitsOfDirectSolves) {
+  SKIP_WITHOUT_GPU();
+  SbtRng rng(23);
+  cudaStream_t stream = nullptr;
+  ASSERT_EQ(cudaStreamCreateWithFlags(&stream, cudaStreamNonBlocking), cudaSuccess);
+  const auto solve = [&](DeviceBcr& bcr, const SbtMatrix& A, const MatrixXd& b) {
+    DeviceBuffer<double> dA, db;
+    dA.upload(A.data(), A.data_size());
+    db.upload(b.data(), static_cast<std::size_t>(b.size()));
+    bcr.factorize(dA.data(), A.num_blocks(), A.block_size(), stream);
+    bcr.solve_in_place(db.data(), b.cols(), stream);
+    MatrixXd x(b.rows(), b.cols());
+    db.download_async(x.data(), static_cast<std::size_t>(x.size()), stream);
+    EXPECT_EQ(cudaStreamSynchronize(stream), cudaSuccess);
+    return x;
+  };
+  for (const BcrConfig& c : kConfigs) {
+    SCOPED_TRACE(c.name);
+    DeviceBcr graphed, direct;
+    configure(graphed, c);
+    configure(direct, c);
+    graphed.set_graphs(true);
+    direct.set_graphs(false);
+    EXPECT_TRUE(graphed.graphs());
+    const SbtMatrix A1 = testing::random_kkt_sbt(37, 9, 3, 1e-4, rng), A2 = testing::random_kkt_sbt(37, 9, 3, 1e-4, rng);
+    const SbtMatrix A3 = testing::random_kkt_sbt(20, 9, 3, 1e-4, rng);
+    const MatrixXd b1 = rng.matrix(A1.size(), 1), b3 = rng.matrix(A3.size(), 1), b2 = rng.matrix(A1.size(), 2);
+    for (const auto& [A, b] : {std::pair{&A1, &b1}, {&A1, &b1}, {&A2, &b1}, {&A3, &b3}, {&A1, &b2}, {&A1, &b1}}) {
+      const MatrixXd xg = solve(graphed, *A, *b), xd = solve(direct, *A, *b);
+      EXPECT_EQ(xg, xd);
+      EXPECT_LT(rel_residual(*A, xg, *b), 1e-10);
+    }
+    EXPECT_TRUE(graphed.graphs()) << "capture failed: " << graphed.graph_failure();
+  }
   cudaStreamDestroy(stream);
 }
 
