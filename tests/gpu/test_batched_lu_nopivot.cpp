@@ -15,6 +15,7 @@
 #include "gpu/linalg/batched_lu_nopivot.hpp"
 #include "gpu/linalg/batched_lu_solve.hpp"
 #include "gpu/util/device_buffer.hpp"
+#include "skip_without_gpu.hpp"
 
 namespace trajopt {
 namespace {
@@ -22,12 +23,6 @@ namespace {
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
 using gpu::DeviceBuffer;
-
-#define SKIP_WITHOUT_GPU()                                                              \
-  do {                                                                                  \
-    std::string why_;                                                                   \
-    if (gpu::list_devices(&why_).empty()) GTEST_SKIP() << "no CUDA device: " << why_;  \
-  } while (0)
 
 // Row-diagonally dominant, nonsymmetric, both signs on the diagonal.
 MatrixXd dominant(int n, std::mt19937& gen) {

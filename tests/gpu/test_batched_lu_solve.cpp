@@ -14,18 +14,13 @@
 #include "gpu/device_info.hpp"
 #include "gpu/linalg/batched_lu_solve.hpp"
 #include "gpu/util/device_buffer.hpp"
+#include "skip_without_gpu.hpp"
 
 namespace trajopt {
 namespace {
 
 using Eigen::MatrixXd;
 using gpu::DeviceBuffer;
-
-#define SKIP_WITHOUT_GPU()                                                              \
-  do {                                                                                  \
-    std::string why_;                                                                   \
-    if (gpu::list_devices(&why_).empty()) GTEST_SKIP() << "no CUDA device: " << why_;  \
-  } while (0)
 
 struct Factors {
   MatrixXd packed;        // L below the diagonal (unit diagonal implied), U on and above it

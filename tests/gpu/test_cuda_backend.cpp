@@ -26,15 +26,10 @@
 #include "gpu/optim/cuda_backend.hpp"
 #include "io/task_setup.hpp"
 #include "test_support.hpp"
+#include "skip_without_gpu.hpp"
 
 namespace trajopt {
 namespace {
-
-#define SKIP_WITHOUT_GPU()                                                               \
-  do {                                                                                   \
-    std::string why;                                                                     \
-    if (gpu::list_devices(&why).empty()) GTEST_SKIP() << "no CUDA device (" << why << ")"; \
-  } while (0)
 
 using testing::own_configs;
 

@@ -16,6 +16,7 @@
 #include "gpu/linalg/device_bcr.hpp"
 #include "gpu/util/device_buffer.hpp"
 #include "sbt_test_matrices.hpp"
+#include "skip_without_gpu.hpp"
 
 namespace trajopt {
 namespace {
@@ -50,12 +51,6 @@ void configure(DeviceBcr& bcr, const BcrConfig& c) {
 }
 using gpu::DeviceBuffer;
 using testing::SbtRng;
-
-#define SKIP_WITHOUT_GPU()                                               \
-  do {                                                                   \
-    std::string why_;                                                    \
-    if (gpu::list_devices(&why_).empty()) GTEST_SKIP() << "no CUDA device: " << why_; \
-  } while (0)
 
 DeviceBuffer<double> upload(const SbtMatrix& A) {
   DeviceBuffer<double> d;

@@ -20,18 +20,13 @@
 #include "gpu/device_info.hpp"
 #include "gpu/dynamics/device_dynamics.hpp"
 #include "gpu/util/device_buffer.hpp"
+#include "skip_without_gpu.hpp"
 
 namespace trajopt {
 namespace {
 
 using namespace dynamics_cases;
 using testing::RobotCase;
-
-#define SKIP_WITHOUT_GPU()                                                            \
-  do {                                                                                \
-    std::string why_;                                                                 \
-    if (gpu::list_devices(&why_).empty()) GTEST_SKIP() << "no CUDA device: " << why_; \
-  } while (0)
 
 std::vector<double> download(const double* d, size_t count) {
   std::vector<double> h(count);
