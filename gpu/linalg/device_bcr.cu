@@ -260,11 +260,14 @@ struct DeviceBcr::Impl {
   void run_solve(int mi, cudaStream_t stream);
   void solve_levels(int mi, cudaStream_t stream);
 
-  // cuBLAS's workspace, ours: cublasSetStream resets the handle to its default pool, and a captured
-  // cuBLAS call must not allocate (cuBLAS documentation, "CUDA Graphs Support").
+  // With graphs, cuBLAS's workspace is ours: cublasSetStream resets the handle to its default pool, and a
+  // captured cuBLAS call must not allocate (cuBLAS documentation, "CUDA Graphs Support"). 4 MiB: what cuBLAS
+  // asks for below Hopper's 32.
   DeviceBuffer<unsigned char> cublas_workspace;
   void bind_stream(cudaStream_t stream) {
     TRAJOPT_CUBLAS_CHECK(cublasSetStream(handle, stream));
+    if (!graphs) return;
+    if (cublas_workspace.size() == 0) cublas_workspace.resize(std::size_t{4} << 20);
     TRAJOPT_CUBLAS_CHECK(cublasSetWorkspace(handle, cublas_workspace.data(), cublas_workspace.size()));
   }
 
@@ -358,9 +361,7 @@ struct DeviceBcr::Impl {
   [[nodiscard]] long ld_y() const { return n_odd0 * B; }
 
   void ensure_handle() {
-    if (handle) return;
-    TRAJOPT_CUBLAS_CHECK(cublasCreate(&handle));
-    cublas_workspace.resize(std::size_t{4} << 20);  // 4 MiB: what cuBLAS asks for below Hopper's 32 (its docs)
+    if (!handle) TRAJOPT_CUBLAS_CHECK(cublasCreate(&handle));
   }
 
   // Allocates the levels for (D, B) and the solve mode; nothing when they are unchanged.
@@ -495,7 +496,7 @@ std::size_t DeviceBcr::device_bytes() const {
   if (!impl_) return 0;
   const Impl& s = *impl_;
   return s.mats.bytes() + s.inv.bytes() + s.W.bytes() + s.S.bytes() + s.piv.bytes() + s.info.bytes() + s.status.bytes() +
-         s.ptrs.bytes() + s.rhs.bytes() + s.y.bytes() + s.sptrs.bytes();
+         s.ptrs.bytes() + s.rhs.bytes() + s.y.bytes() + s.sptrs.bytes() + s.cublas_workspace.bytes();
 }
 
 void DeviceBcr::factorize(const double* A, long D, long B, void* stream_ptr) {
