@@ -64,35 +64,32 @@ __global__ void prep_level_kernel(const double* __restrict__ Mk, double* __restr
   const std::size_t BB = static_cast<std::size_t>(B) * B;
   const int task = blockIdx.x;
   const int bi = (blockIdx.y / tiles) * kTile, bj = (blockIdx.y % tiles) * kTile;  // tile's first row, column
-  // Copies the tile of src into dst (both B x B).
-  const auto copy_tile = [&](const double* src, double* dst) {
+  // f(r, c, index of (r, c) in a B x B column-major block) for this thread's entries of the tile.
+  const auto for_tile = [&](auto&& f) {
     for (int y = threadIdx.y; y < kTile; y += blockDim.y) {
       const int r = bi + threadIdx.x, c = bj + y;
-      if (r < B && c < B) dst[static_cast<std::size_t>(c) * B + r] = src[static_cast<std::size_t>(c) * B + r];
+      if (r < B && c < B) f(r, c, static_cast<std::size_t>(c) * B + r);
     }
   };
   if (task >= n_odd) {  // A'_i = A_{2i}
     const int i = task - n_odd;
-    copy_tile(Mk + static_cast<std::size_t>(2 * i) * BB, Mn + static_cast<std::size_t>(i) * BB);
+    const double* src = Mk + static_cast<std::size_t>(2 * i) * BB;
+    double* dst = Mn + static_cast<std::size_t>(i) * BB;
+    for_tile([&](int, int, std::size_t t) { dst[t] = src[t]; });
     return;
   }
   const int j = task;
   const int d = 2 * j + 1;
   double* w = W + static_cast<std::size_t>(j) * 2 * BB;
-  copy_tile(Mk + static_cast<std::size_t>(dk + d - 1) * BB, w);  // L_{d-1}
+  const double* lo = Mk + static_cast<std::size_t>(dk + d - 1) * BB;  // L_{d-1}
+  for_tile([&](int, int, std::size_t t) { w[t] = lo[t]; });
   if (I_out != nullptr) {  // the identity, whose solution is A_d^{-1}
     double* wi = I_out + static_cast<std::size_t>(j) * BB;
-    for (int y = threadIdx.y; y < kTile; y += blockDim.y) {
-      const int r = bi + threadIdx.x, c = bj + y;
-      if (r < B && c < B) wi[static_cast<std::size_t>(c) * B + r] = r == c ? 1.0 : 0.0;
-    }
+    for_tile([&](int r, int c, std::size_t t) { wi[t] = r == c ? 1.0 : 0.0; });
   }
   double* wt = w + BB;
   if (d + 1 >= dk) {  // no block below: that half of the right-hand side is zero
-    for (int y = threadIdx.y; y < kTile; y += blockDim.y) {
-      const int r = bi + threadIdx.x, c = bj + y;
-      if (r < B && c < B) wt[static_cast<std::size_t>(c) * B + r] = 0.0;
-    }
+    for_tile([&](int, int, std::size_t t) { wt[t] = 0.0; });
     return;
   }
   const double* up = Mk + static_cast<std::size_t>(dk + d) * BB;  // L_d, stored; we need L_d^T
