@@ -47,6 +47,7 @@ nlohmann::json history_json(const SqpResult& r) {
     h.push_back({{"iteration", it.iteration}, {"objective", 2.0 * it.f}, {"constraint_inf", it.c_inf},
                  {"merit", it.merit}, {"step_inf", it.step_inf}, {"alpha", it.alpha}, {"damping", it.damping},
                  {"stationarity", it.stationarity}, {"ratio", it.ratio}, {"seconds", it.seconds},
+                 {"corrected", it.corrected},
                  {"merit_decrease", {{"objective", {it.objective_actual, it.objective_model}},
                                      {"constraints", {it.constraints_actual, it.constraints_model}}}}});
   return h;
@@ -111,6 +112,7 @@ int run_one(const std::string& path, const RunContext& rc) {
   so.tol_stationarity = setup.task.solver.tol_stationarity;
   so.tol_relative_decrease = setup.task.solver.tol_relative_decrease;
   so.initial_damping = setup.task.solver.initial_damping;
+  so.second_order_correction = setup.task.solver.second_order_correction;
   const double body_weight = trajopt::body_weight(setup.model);
 
   const bool tty = !rc.batch && isatty(STDERR_FILENO) != 0 && spdlog::get_level() <= spdlog::level::info;
@@ -118,9 +120,9 @@ int run_one(const std::string& path, const RunContext& rc) {
   cb.stop = &g_stop;
   cb.on_iteration = [&](const IterationRecord& it) {
     if (tty) std::cerr << "\r\033[K";
-    spdlog::info("{}iter {:4d}  objective {:.6e}  |C| {:.3e} ({:.2e} mg)  step {:.2e}  alpha {:.3f}  damping {:.1e}  ratio {:+.2f}  {:.2f} s",
-                 prefix, it.iteration, 2.0 * it.f, it.c_inf, it.c_inf / body_weight, it.step_inf, it.alpha, it.damping,
-                 it.ratio, it.seconds);
+    spdlog::info("{}iter {:4d}  objective {:.6e}  |C| {:.3e} ({:.2e} mg)  step {:.2e}  alpha {:.3f}{}  damping {:.1e}  ratio {:+.2f}  {:.2f} s",
+                 prefix, it.iteration, 2.0 * it.f, it.c_inf, it.c_inf / body_weight, it.step_inf, it.alpha,
+                 it.corrected ? " (corrected)" : "", it.damping, it.ratio, it.seconds);
     spdlog::debug("{}          merit decrease, actual / model: objective {:.4e} / {:.4e}, constraints {:.4e} / {:.4e}", prefix,
                   it.objective_actual, it.objective_model, it.constraints_actual, it.constraints_model);
     if (tty) {

@@ -673,7 +673,7 @@ SolverSpec read_solver(const Reader& r, const Entry& e) {
   const Map m(r, e,
               {"max_iterations", "tol_constraint", "tol_stationarity", "tol_relative_decrease", "initial_damping",
                "device", "threads", "warm_start", "seed", "initial_noise", "continuation_stages", "augmented_rounds",
-               "continuation_factor", "dynamics_constraint", "initial_guess", "step_length"});
+               "continuation_factor", "dynamics_constraint", "initial_guess", "step_length", "second_order_correction"});
   SolverSpec s;
   if (const Entry* x = m.find("max_iterations")) s.max_iterations = int_at_least(r, *x, 0);
   if (const Entry* x = m.find("tol_constraint")) s.tol_constraint = non_negative(r, *x);
@@ -714,6 +714,7 @@ SolverSpec read_solver(const Reader& r, const Entry& e) {
         r, *x, {{"pose", InitialGuess::Pose}, {"stepping", InitialGuess::Stepping}});
   }
   if (const Entry* x = m.find("step_length")) s.step_length = non_negative(r, *x);
+  if (const Entry* x = m.find("second_order_correction")) s.second_order_correction = r.boolean(*x);
   return s;
 }
 

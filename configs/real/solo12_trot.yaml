@@ -41,6 +41,6 @@ objectives:
   # penetration once warm starts were lifted once (docs/results.md).
   - {type: torque_limit, schedule: [10, 100, 1.0e3, 1.0e4], augmented: true}
   - {type: joint_limit, schedule: [10, 100, 1.0e3, 1.0e4], augmented: true}
-  - {type: contact_slip, schedule: [1.0e3, 1.0e4, 1.0e5, 1.0e5]}
+  - {type: contact_slip, schedule: [1.0e3, 1.0e4, 1.0e5, 3.0e6]}
   - {type: slip_limit, schedule: [1.0e3, 1.0e4, 1.0e5, 1.0e6], augmented: true}
 solver: {augmented_rounds: 14}

@@ -82,7 +82,8 @@ StepInfo CpuBackend::compute_step(double gamma, double delta) {
   const int n = p_.n(), b = p_.point_block(), Z = p_.num_control_points();
   Eigen::VectorXd dc_only = Eigen::VectorXd::Zero(sol.size());
   for (int j = 0; j < Z; ++j) dc_only.segment(static_cast<Eigen::Index>(j) * b, n) = sol.segment(static_cast<Eigen::Index>(j) * b, n);
-  const Eigen::VectorXd Kdc = kkt_.K.multiply(dc_only);
+  Kstep_ = kkt_.K.multiply(dc_only);
+  const Eigen::VectorXd& Kdc = Kstep_;
   double stat = 0.0, quad = 0.0;
   for (int j = 0; j < Z; ++j) {
     if (p_.fixed[static_cast<size_t>(j)]) continue;
@@ -95,6 +96,35 @@ StepInfo CpuBackend::compute_step(double gamma, double delta) {
   info.stationarity = stat;
   info.model_decrease = -info.grad_dot_step - 0.5 * quad;
   return info;
+}
+
+bool CpuBackend::correct_step() {
+  const ThreadBudget budget(p_.threads);
+  const auto t0 = Clock::now();
+  const int n = p_.n(), nc = p_.nc(), b = p_.point_block(), B = p_.kkt_block(), Z = p_.num_control_points();
+  if (nc == 0 || Kstep_.size() != kkt_.rhs.size()) return false;
+  // The control-point rows keep -b; the constraint rows take -(C(x + dc) - A dc).
+  Eigen::VectorXd rhs = kkt_.rhs;
+  for (int j = 0; j < Z; ++j) {
+    const Eigen::Index o = static_cast<Eigen::Index>(j / 4) * B + (j % 4) * b + n;
+    rhs.segment(o, nc) = Kstep_.segment(o, nc) - trial_eval_.Cg.col(j);
+  }
+  Eigen::VectorXd sol;
+  try {
+    RefinedSolve refined = solve_refined(bcr_, kkt_.K, rhs, refinement_);
+    sol = std::move(refined.x);
+    timings_.bcr_solves += 1 + refined.steps;
+    timings_.worst_kkt_residual = std::max(timings_.worst_kkt_residual, refined.relative_residual);
+  } catch (const std::exception&) {
+    timings_.solve += since(t0);
+    return false;
+  }
+  timings_.solve += since(t0);
+  if (!sol.allFinite()) return false;
+  uncorrected_ = dC_;
+  Eigen::MatrixXd unused;
+  split_kkt_solution(p_, sol, dC_, unused);
+  return true;
 }
 
 PointValues CpuBackend::trial(double alpha) {

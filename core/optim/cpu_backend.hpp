@@ -20,6 +20,8 @@ class CpuBackend final : public SolverBackend {
   StepInfo compute_step(double gamma, double delta) override;
   PointValues trial(double alpha) override;
   void accept(double alpha) override { C_ += alpha * dC_; }
+  bool correct_step() override;
+  void restore_step() override { dC_ = uncorrected_; }
   [[nodiscard]] std::vector<std::pair<std::string, double>> term_values() const override;
   [[nodiscard]] BackendTimings timings() const override { return timings_; }
   // The problem is shared with the caller, who changes its contact parameters; nothing is cached.
@@ -35,6 +37,8 @@ class CpuBackend final : public SolverBackend {
  private:
   const TrajectoryProblem& p_;
   Eigen::MatrixXd C_, dC_, lambda_;
+  Eigen::MatrixXd uncorrected_;    // the step before correct_step()
+  Eigen::VectorXd Kstep_;          // K [dc; 0] of compute_step's step: its constraint rows are A dc
   ProblemEvaluation eval_, trial_eval_;
   KktSystem kkt_;
   BlockCyclicReduction bcr_;

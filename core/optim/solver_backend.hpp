@@ -70,6 +70,13 @@ class SolverBackend {
   virtual PointValues trial(double alpha) = 0;
   // iterate += alpha * step.
   virtual void accept(double alpha) = 0;
+  // Second-order correction (Nocedal & Wright, section 18.3): replaces the step by the solution
+  // of the factorized KKT system whose constraint rows ask A dc = -(C(x + step) - A step), C at
+  // the last trial, which must have been trial(1): where the full step failed only because the
+  // constraints curve, the corrected step lands on their linearization at x + step. Returns
+  // false, the step unchanged, where the solve fails. restore_step() brings the original back.
+  virtual bool correct_step() = 0;
+  virtual void restore_step() = 0;
   // Per-term objective values at the last evaluate(), for the log.
   [[nodiscard]] virtual std::vector<std::pair<std::string, double>> term_values() const = 0;
   [[nodiscard]] virtual BackendTimings timings() const = 0;

@@ -112,14 +112,28 @@ SqpResult solve_sqp(SolverBackend& backend, const SqpOptions& o, const SqpCallba
     PointValues t;
     bool accepted = false;
     int trials = 0;
+    const auto sufficient = [&](const PointValues& p, double a) { return p.finite && merit(p) <= phi_ref + o.armijo * a * dphi; };
     if (dphi < 0.0) {
       for (; alpha >= o.min_step; alpha *= 0.5) {
         ++trials;
         t = backend.trial(alpha);
         phit = merit(t);
-        if (t.finite && phit <= phi_ref + o.armijo * alpha * dphi) {
+        if (sufficient(t, alpha)) {
           accepted = true;
           break;
+        }
+        // A full step that the constraints' curvature undid (more violation than at the start,
+        // the Maratos effect): one try at its second-order correction before cutting it.
+        if (alpha == 1.0 && o.second_order_correction && t.finite && t.c_l1 >= v.c_l1 && backend.correct_step()) {
+          ++trials;
+          const PointValues tc = backend.trial(1.0);
+          if (sufficient(tc, 1.0)) {
+            t = tc;
+            phit = merit(tc);
+            accepted = rec.corrected = true;
+            break;
+          }
+          backend.restore_step();
         }
       }
     }

@@ -28,6 +28,9 @@ struct SqpOptions {
   double min_step = 1e-4;               // smallest line-search fraction tried
   double body_weight = 1.0;             // m g [N], scales the constraint tolerance
   int nonmonotone_memory = 1;           // merits the line search may compare against (constrained problems)
+  // Where the full step is rejected and leaves more constraint violation than it started from,
+  // try it once more corrected for the constraints' curvature (SolverBackend::correct_step).
+  bool second_order_correction = true;
 };
 
 struct IterationRecord {
@@ -42,6 +45,7 @@ struct IterationRecord {
   double constraints_actual = 0.0, constraints_model = 0.0;
   double seconds = 0.0;                 // wall time of the iteration
   int line_search_trials = 0;
+  bool corrected = false;               // the accepted step is the full step's second-order correction
 };
 
 enum class SqpStatus { Converged, IterationLimit, Stalled, Interrupted, Failed };

@@ -166,6 +166,7 @@ struct SolverSpec {
   // floating-base tasks with a target velocity or turning rate and no root waypoints.
   InitialGuess initial_guess = InitialGuess::Pose;
   double step_length = 0.0;                // [m] of the stepping guess; 0: from the robot's size
+  bool second_order_correction = true;     // SqpOptions::second_order_correction
 };
 
 struct RenderSpec {

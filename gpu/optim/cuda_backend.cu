@@ -111,7 +111,7 @@ std::size_t estimated_device_bytes(const TrajectoryProblem& p) {
 }
 
 struct CudaBackend::Impl {
-  int n, Z;
+  int n, Z, nc;
   long size;  // n Z
   cudaStream_t stream = nullptr;
   DeviceDynamics dyn;
@@ -119,6 +119,8 @@ struct CudaBackend::Impl {
   DeviceKkt kkt;
   DeviceBcr bcr;
   DeviceBuffer<double> C, Ctrial, rhs0;
+  DeviceBuffer<double> rhs_corrected, corrected, dC_corrected;  // correct_step's system and step
+  const double* step = nullptr;  // the step trial and accept take: kkt.dC() or dC_corrected
   DeviceBuffer<double> product, residual, correction, candidate;  // iterative refinement
   RefinementSettings refinement;
   cublasHandle_t blas = nullptr;
@@ -131,7 +133,7 @@ struct CudaBackend::Impl {
   int dyn_frames = 0;
   cudaEvent_t ev[3]{};
 
-  Impl(const TrajectoryProblem& p) : n(p.n()), Z(p.num_control_points()), size(static_cast<long>(p.n()) * p.num_control_points()),
+  Impl(const TrajectoryProblem& p) : n(p.n()), Z(p.num_control_points()), nc(p.nc()), size(static_cast<long>(p.n()) * p.num_control_points()),
                                      dyn(p.dynamics), eval(p), kkt(p), estimated_bytes(estimated_device_bytes(p)),
                                      dyn_frames(p.num_frames()) {
     for (const auto& t : p.terms) term_names.push_back(t->name());
@@ -144,6 +146,7 @@ struct CudaBackend::Impl {
     bcr.set_graphs(choice_from_environment("TRAJOPT_GPU_BCR_GRAPH", kDefaultBcrGraphs, {{"on", true}, {"off", false}}));
     C.resize(static_cast<std::size_t>(size));
     Ctrial.resize(static_cast<std::size_t>(size));
+    step = kkt.dC();
   }
   ~Impl() {
     for (auto& e : ev) cudaEventDestroy(e);
@@ -167,28 +170,27 @@ struct CudaBackend::Impl {
     return out;
   }
 
-  // residual = rhs0 - K x; returns |residual| / |rhs0|.
-  double relative_residual(const double* x, double* res, double rhs_norm) {
+  // residual = b - K x; returns |residual| / |b|.
+  double relative_residual(const double* x, const double* b, double* res, double rhs_norm) {
     const long N = static_cast<long>(rhs0.size());
     sbt_multiply(kkt.K(), kkt.blocks(), kkt.block_size(), x, product.data(), stream);
-    difference(rhs0.data(), product.data(), res, N, stream);
+    difference(b, product.data(), res, N, stream);
     return norm(res, N) / rhs_norm;
   }
 
-  // The solution of the assembled system, in kkt.rhs(), refined as the CPU's solve_refined does
+  // x, BCR's solution of K x = b, refined as the CPU's solve_refined does
   // (core/linalg/iterative_refinement.cpp: up to refinement.max_steps steps while the relative
   // residual exceeds refinement.tolerance and keeps falling): BCR's fixed block order loses
   // digits on quasi-definite systems. Returns the refinement steps taken (BCR solves after the first);
   // the relative residual it ended with goes into timings.worst_kkt_residual.
-  int refine() {
+  int refine(double* x, const double* b) {
     const long N = static_cast<long>(rhs0.size());
     product.resize(static_cast<std::size_t>(N));
     residual.resize(static_cast<std::size_t>(N));
     correction.resize(static_cast<std::size_t>(N));
     candidate.resize(static_cast<std::size_t>(N));
-    double* x = kkt.rhs();
-    const double bn = std::max(norm(rhs0.data(), N), 1e-300);
-    double res = relative_residual(x, residual.data(), bn);
+    const double bn = std::max(norm(b, N), 1e-300);
+    double res = relative_residual(x, b, residual.data(), bn);
     int steps = 0;
     while (steps < refinement.max_steps && res > refinement.tolerance) {
       ++steps;
@@ -196,7 +198,7 @@ struct CudaBackend::Impl {
                                          cudaMemcpyDeviceToDevice, stream));
       bcr.solve_in_place(correction.data(), 1, stream);
       axpy(x, correction.data(), 1.0, candidate.data(), N, stream);
-      const double res_new = relative_residual(candidate.data(), correction.data(), bn);
+      const double res_new = relative_residual(candidate.data(), b, correction.data(), bn);
       if (!(res_new < res)) break;  // no more progress (or not finite)
       TRAJOPT_CUDA_CHECK(cudaMemcpyAsync(x, candidate.data(), static_cast<std::size_t>(N) * sizeof(double),
                                          cudaMemcpyDeviceToDevice, stream));
@@ -260,7 +262,7 @@ StepInfo CudaBackend::compute_step(double gamma, double delta) {
     d.bcr.factorize(d.kkt.K(), d.kkt.blocks(), d.kkt.block_size(), d.stream);  // synchronizes: the pivot check
     d.timings.factorize += since(tf);
     d.bcr.solve_in_place(d.kkt.rhs(), 1, d.stream);
-    d.timings.bcr_solves += 1 + d.refine();
+    d.timings.bcr_solves += 1 + d.refine(d.kkt.rhs(), d.rhs0.data());
     ++d.timings.kkt_solves;
   } catch (const SingularBlockError& ex) {
     info.failure = ex.what();
@@ -279,6 +281,7 @@ StepInfo CudaBackend::compute_step(double gamma, double delta) {
     return info;
   }
   info.ok = true;
+  d.step = d.kkt.dC();
   info.grad_dot_step = d.kkt.grad_dot_step();
   info.step_inf = d.kkt.step_inf();
   info.lambda_inf = d.kkt.lambda_inf();
@@ -291,7 +294,7 @@ StepInfo CudaBackend::compute_step(double gamma, double delta) {
 PointValues CudaBackend::trial(double alpha) {
   Impl& d = *impl_;
   const auto t0 = Clock::now();
-  axpy(d.C.data(), d.kkt.dC(), alpha, d.Ctrial.data(), d.size, d.stream);
+  axpy(d.C.data(), d.step, alpha, d.Ctrial.data(), d.size, d.stream);
   const PointValues v = d.run_evaluation(d.Ctrial.data(), false);
   d.timings.line_search += since(t0);
   return v;
@@ -299,8 +302,31 @@ PointValues CudaBackend::trial(double alpha) {
 
 void CudaBackend::accept(double alpha) {
   Impl& d = *impl_;
-  axpy(d.C.data(), d.kkt.dC(), alpha, d.C.data(), d.size, d.stream);
+  axpy(d.C.data(), d.step, alpha, d.C.data(), d.size, d.stream);
 }
+
+bool CudaBackend::correct_step() {
+  Impl& d = *impl_;
+  if (d.nc == 0) return false;
+  const auto t0 = Clock::now();
+  const auto N = d.rhs0.size();
+  d.rhs_corrected.resize(N);
+  d.corrected.resize(N);
+  d.dC_corrected.resize(static_cast<std::size_t>(d.size));
+  // The constraints at the last trial are the evaluation's Cg (trial(1), as the interface asks).
+  d.kkt.correction_rhs(d.rhs0.data(), d.eval.Cg(), d.rhs_corrected.data(), d.stream);
+  TRAJOPT_CUDA_CHECK(cudaMemcpyAsync(d.corrected.data(), d.rhs_corrected.data(), N * sizeof(double), cudaMemcpyDeviceToDevice, d.stream));
+  d.bcr.solve_in_place(d.corrected.data(), 1, d.stream);
+  d.timings.bcr_solves += 1 + d.refine(d.corrected.data(), d.rhs_corrected.data());
+  const bool finite = std::isfinite(d.norm(d.corrected.data(), static_cast<long>(N)));
+  d.timings.solve += since(t0);
+  if (!finite) return false;
+  d.kkt.extract_step(d.corrected.data(), d.dC_corrected.data(), d.stream);
+  d.step = d.dC_corrected.data();
+  return true;
+}
+
+void CudaBackend::restore_step() { impl_->step = impl_->kkt.dC(); }
 
 std::vector<std::pair<std::string, double>> CudaBackend::term_values() const {
   // Names in the problem's term order; the device reports the values in that order.

@@ -6,6 +6,8 @@
 //   compute_step  KKT assembly or re-damping (device_kkt), block cyclic reduction (device_bcr),
 //                 the step's summaries (device_kkt)
 //   trial         the same evaluation without derivatives at C + alpha dC
+//   correct_step  the factorized system solved again, its constraint rows from the trial
+//                 (device_kkt's correction_rhs), and refined
 // Only scalars cross to the host per iteration; the control points come back on iterate().
 // Each backend owns a CUDA stream, so several backends (a batch of tasks) share the device
 // concurrently. Plain C++ header (pimpl).
@@ -35,6 +37,8 @@ class CudaBackend final : public SolverBackend {
   StepInfo compute_step(double gamma, double delta) override;
   PointValues trial(double alpha) override;
   void accept(double alpha) override;
+  bool correct_step() override;
+  void restore_step() override;
   [[nodiscard]] std::vector<std::pair<std::string, double>> term_values() const override;
   [[nodiscard]] BackendTimings timings() const override;
   void set_contact_params(const ContactParams& params) override;

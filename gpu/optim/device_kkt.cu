@@ -243,6 +243,23 @@ __global__ void split_kernel(Shape s, const double* __restrict__ sol, double* __
   x[idx] = xv;
 }
 
+// out = rhs0 with constraint row r of control point j set to Kx - Cg_trial (correction_rhs).
+__global__ void correction_rhs_kernel(Shape s, const double* __restrict__ rhs0, const double* __restrict__ Kx,
+                                      const double* __restrict__ Cg, double* __restrict__ out) {
+  const int idx = static_cast<int>(blockIdx.x * blockDim.x + threadIdx.x);
+  if (idx >= s.D * s.B) return;
+  const int j = idx / s.b, a = idx % s.b;
+  out[idx] = (j < s.Z && a >= s.n) ? Kx[idx] - Cg[static_cast<size_t>(j) * s.nc + (a - s.n)] : rhs0[idx];
+}
+
+// dC (n x Z) from an interleaved solution.
+__global__ void extract_kernel(Shape s, const double* __restrict__ sol, double* __restrict__ dC) {
+  const int idx = static_cast<int>(blockIdx.x * blockDim.x + threadIdx.x);
+  if (idx >= s.n * s.Z) return;
+  const int j = idx / s.n, a = idx % s.n;
+  dC[idx] = sol[static_cast<size_t>(j) * s.b + a];
+}
+
 // One block: b^T dc, |dc|_inf, |lambda|_inf, |K x|_inf and dc^T (K x - gamma D dc) over the free
 // points, whether the whole solution is finite, and |lambda|_1 (compute_step's formulas).
 __global__ void summary_kernel(Shape s, double gamma, const double* __restrict__ sol, const double* __restrict__ dC,
@@ -460,6 +477,21 @@ void DeviceKkt::finish_step(double gamma, void* stream) {
   s.summary.download_async(s.host_summary, kSummaries, st);
   TRAJOPT_CUDA_CHECK(cudaStreamSynchronize(st));
   std::copy(s.host_summary, s.host_summary + kSummaries, s.results);
+}
+
+void DeviceKkt::correction_rhs(const double* rhs0, const double* Cg_trial, double* out, void* stream) const {
+  const Impl& s = *impl_;
+  if (s.nc == 0) throw std::logic_error("DeviceKkt::correction_rhs: no constraints to correct");
+  correction_rhs_kernel<<<blocks_for(static_cast<long>(s.D) * s.B), kThreads, 0, static_cast<cudaStream_t>(stream)>>>(
+      s.shape(), rhs0, s.Kx.data(), Cg_trial, out);
+  TRAJOPT_CUDA_CHECK_LAUNCH();
+}
+
+void DeviceKkt::extract_step(const double* sol, double* dC, void* stream) const {
+  const Impl& s = *impl_;
+  extract_kernel<<<blocks_for(static_cast<long>(s.n) * s.Z), kThreads, 0, static_cast<cudaStream_t>(stream)>>>(
+      s.shape(), sol, dC);
+  TRAJOPT_CUDA_CHECK_LAUNCH();
 }
 
 double* DeviceKkt::K() { return impl_->K.data(); }

@@ -61,6 +61,12 @@ class DeviceKkt {
   // and computes the step's summaries with the damping gamma K was last damped with. Waits for
   // the stream.
   void finish_step(double gamma, void* stream = nullptr);
+  // The second-order correction's right-hand side (SolverBackend::correct_step), after
+  // finish_step: out = rhs0 (the assembled right-hand side, kept by the caller since the BCR
+  // overwrote rhs()) with its constraint rows set to A dc - Cg_trial, A dc read from K [dc; 0].
+  void correction_rhs(const double* rhs0, const double* Cg_trial, double* out, void* stream = nullptr) const;
+  // The control-point part of an interleaved KKT solution, n x Z (as finish_step's dC).
+  void extract_step(const double* sol, double* dC, void* stream = nullptr) const;
   [[nodiscard]] const double* dC() const;       // n x Z, device
   [[nodiscard]] const double* lambda() const;   // nc x Z, device (null when nc = 0)
   [[nodiscard]] bool solution_finite() const;   // every entry of the solution is finite

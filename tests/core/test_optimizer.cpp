@@ -458,6 +458,8 @@ class ScriptedBackend final : public SolverBackend {
   }
   PointValues trial(double alpha) override { return at(c_ + alpha * dc_); }
   void accept(double alpha) override { c_ += alpha * dc_; }
+  bool correct_step() override { return false; }
+  void restore_step() override {}
   std::vector<std::pair<std::string, double>> term_values() const override { return {}; }
   BackendTimings timings() const override { return {}; }
   void set_contact_params(const ContactParams&) override {}
@@ -564,6 +566,8 @@ class HeavyConstrainedBackend final : public SolverBackend {
   }
   PointValues trial(double alpha) override { return at(x_ + alpha * dx_); }
   void accept(double alpha) override { x_ += alpha * dx_; }
+  bool correct_step() override { return false; }
+  void restore_step() override {}
   std::vector<std::pair<std::string, double>> term_values() const override { return {}; }
   BackendTimings timings() const override { return {}; }
   void set_contact_params(const ContactParams&) override {}
@@ -649,6 +653,8 @@ class BiasedConstraintBackend final : public SolverBackend {
   }
   PointValues trial(double alpha) override { return at(x_ + alpha * dx_, y_ + alpha * dy_); }
   void accept(double alpha) override { x_ += alpha * dx_, y_ += alpha * dy_; }
+  bool correct_step() override { return false; }
+  void restore_step() override {}
   std::vector<std::pair<std::string, double>> term_values() const override { return {}; }
   BackendTimings timings() const override { return {}; }
   void set_contact_params(const ContactParams&) override {}
@@ -684,6 +690,98 @@ TEST(SqpDriver, DoesNotCountTheRegularizationsBiasAsRemovableViolation) {
   // y - c gets to about 1e-3, where 1/2 (y - c)^4 drops below the resolution of f (5e5); the old
   // model stopped at 0.13.
   EXPECT_LT(b.y_error(), 1e-2) << to_string(r.status) << " after " << r.iterations << " iterations: " << r.message;
+}
+
+// Nocedal & Wright's example 15.4 of the Maratos effect: min f = 2 (x^2 + y^2 - 1) - x + 2
+// subject to c = x^2 + y^2 - 1 = 0, solution (1, 0) with multiplier 3/2, where the Lagrangian's
+// Hessian is I. The backend solves [(1 + gamma) I, A^T; A, -delta] [d; lambda] = [-g; -c] with
+// A = 2 [x, y]: from a point on the circle the full step converges, yet raises both f and |c|
+// (it leaves the circle by |d|^2), so an l1 merit rejects it; its second-order correction,
+// which pulls it back onto the circle, is accepted.
+class CircleBackend final : public SolverBackend {
+ public:
+  explicit CircleBackend(double theta) : z_(std::cos(theta), std::sin(theta)) {}
+  std::string name() const override { return "circle"; }
+  void set_iterate(const Eigen::MatrixXd& C) override { z_ = C.col(0); }
+  Eigen::MatrixXd iterate() const override { return z_; }
+  PointValues evaluate() override { return at(z_); }
+  StepInfo compute_step(double gamma, double delta) override {
+    K_.setZero();
+    K_.topLeftCorner<2, 2>() = (1.0 + gamma) * Eigen::Matrix2d::Identity();
+    K_.block<1, 2>(2, 0) = 2.0 * z_.transpose();
+    K_.block<2, 1>(0, 2) = 2.0 * z_;
+    K_(2, 2) = -delta;
+    const Eigen::Vector2d g(4.0 * z_(0) - 1.0, 4.0 * z_(1));
+    rhs_ << -g, -constraint(z_);
+    const Eigen::Vector3d sol = K_.partialPivLu().solve(rhs_);
+    d_ = sol.head<2>();
+    StepInfo s;
+    s.ok = true;
+    s.grad_dot_step = g.dot(d_);
+    s.step_inf = d_.cwiseAbs().maxCoeff();
+    s.lambda_inf = s.lambda_l1 = std::abs(sol(2));
+    s.stationarity = ((1.0 + gamma) * d_).cwiseAbs().maxCoeff();
+    s.model_decrease = -(s.grad_dot_step + 0.5 * d_.squaredNorm());
+    return s;
+  }
+  PointValues trial(double alpha) override {
+    last_trial_ = z_ + alpha * d_;
+    return at(last_trial_);
+  }
+  void accept(double alpha) override { z_ += alpha * d_; }
+  bool correct_step() override {
+    ++corrections;
+    saved_ = d_;
+    Eigen::Vector3d rhs = rhs_;
+    rhs(2) = K_.row(2).head<2>().dot(d_) - constraint(last_trial_);
+    d_ = K_.partialPivLu().solve(rhs).head<2>();
+    return true;
+  }
+  void restore_step() override { d_ = saved_; }
+  std::vector<std::pair<std::string, double>> term_values() const override { return {}; }
+  BackendTimings timings() const override { return {}; }
+  void set_contact_params(const ContactParams&) override {}
+  void set_refinement(const RefinementSettings&) override {}
+  int corrections = 0;
+
+ private:
+  static double constraint(const Eigen::Vector2d& z) { return z.squaredNorm() - 1.0; }
+  static PointValues at(const Eigen::Vector2d& z) {
+    const double c = std::abs(constraint(z));
+    return {2.0 * constraint(z) - z(0) + 2.0, c, c, z.allFinite()};
+  }
+  Eigen::Vector2d z_, d_{0.0, 0.0}, saved_{0.0, 0.0}, last_trial_{0.0, 0.0};
+  Eigen::Matrix3d K_ = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d rhs_ = Eigen::Vector3d::Zero();
+};
+
+// Started on the circle, the plain driver cuts full steps; with the correction it takes them,
+// records which were corrected, and reaches the solution in fewer iterations.
+TEST(SqpDriver, SecondOrderCorrectionTakesFullStepsAlongACurvedConstraint) {
+  SqpOptions o;
+  o.max_iterations = 100;
+  o.body_weight = 1.0;
+  o.tol_constraint = 1e-10;
+  o.tol_stationarity = 1e-9;
+  o.tol_relative_decrease = 0.0;
+  o.initial_damping = o.min_damping = 1e-12;
+  CircleBackend plain(0.8), corrected(0.8);
+  o.second_order_correction = false;
+  const SqpResult a = solve_sqp(plain, o, {});
+  o.second_order_correction = true;
+  const SqpResult c = solve_sqp(corrected, o, {});
+  EXPECT_EQ(plain.corrections, 0) << "correct_step() called with the option off";
+  EXPECT_EQ(c.status, SqpStatus::Converged) << c.message;
+  const auto cut = [](const SqpResult& r) {
+    return std::count_if(r.history.begin(), r.history.end(), [](const IterationRecord& it) { return it.alpha < 1.0; });
+  };
+  const auto with_correction = std::count_if(c.history.begin(), c.history.end(), [](const IterationRecord& it) { return it.corrected; });
+  EXPECT_GT(cut(a), 0) << "no full step was cut: nothing for the correction to repair";
+  EXPECT_GT(with_correction, 0);
+  EXPECT_LT(cut(c), cut(a));
+  EXPECT_LT(c.iterations, a.iterations) << a.message;
+  EXPECT_NEAR(corrected.iterate()(0, 0), 1.0, 1e-6) << c.message;
+  EXPECT_NEAR(corrected.iterate()(1, 0), 0.0, 1e-6) << c.message;
 }
 
 TEST(PerFrameConstraints, HoldEveryFramesRootWrenchExactlyOnce) {
@@ -851,6 +949,46 @@ TEST_P(KktTest, RedampedAndReregularizedInPlaceIsTheSystemAssembledSo) {
   ASSERT_GT(r.relative_residual, 0.0);
   EXPECT_NEAR(once.timings().worst_kkt_residual, r.relative_residual, 1e-3 * r.relative_residual);
   EXPECT_GE(twice.timings().worst_kkt_residual, r.relative_residual * (1.0 - 1e-3)) << "the largest of its two solves";
+}
+
+// The second-order correction is the factorized system solved again with its constraint rows
+// asking A dc' = A dc - C(x + dc) (the trial's constraints): checked against a dense LU of the same
+// system; and restore_step() brings the step it replaced back.
+TEST_P(KktTest, SecondOrderCorrectionSolvesTheSystemWithTheTrialsConstraints) {
+  auto sp = make_small_problem(std::get<0>(GetParam()), false, std::get<1>(GetParam()));
+  const TrajectoryProblem& p = sp->problem;
+  const int n = p.n(), nc = p.nc(), Z = p.num_control_points(), b = p.point_block();
+  ASSERT_GT(nc, 0);
+  const double gamma = 1e-3, delta = 1e-9;
+  CpuBackend be(p);
+  be.set_iterate(sp->C);
+  be.evaluate();
+  ASSERT_TRUE(be.compute_step(gamma, delta).ok);
+  const Eigen::MatrixXd dc = be.step();
+  be.trial(1.0);
+  ProblemEvaluation et;
+  evaluate_problem(p, sp->C + dc, et, false);
+  ASSERT_GT(et.c_inf, 0.0) << "the full step leaves no violation: nothing to correct";
+  ASSERT_TRUE(be.correct_step());
+  const Eigen::MatrixXd corrected = be.step();
+
+  ProblemEvaluation e;
+  evaluate_problem(p, sp->C, e, true);
+  KktSystem kkt;
+  assemble_kkt(p, e, gamma, delta, kkt);
+  const Eigen::MatrixXd K = kkt.K.to_dense();
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(kkt.rhs.size());
+  for (int j = 0; j < Z; ++j) x.segment(j * b, n) = dc.col(j);
+  const Eigen::VectorXd Adc = K * x;
+  Eigen::VectorXd rhs = kkt.rhs;
+  for (int j = 0; j < Z; ++j) rhs.segment(j * b + n, nc) = Adc.segment(j * b + n, nc) - et.Cg.col(j);
+  const Eigen::VectorXd ref = K.partialPivLu().solve(rhs);
+  Eigen::MatrixXd expected(n, Z);
+  for (int j = 0; j < Z; ++j) expected.col(j) = ref.segment(j * b, n);
+  EXPECT_LE((corrected - expected).cwiseAbs().maxCoeff(), 1e-8 * expected.cwiseAbs().maxCoeff());
+  EXPECT_GT((corrected - dc).cwiseAbs().maxCoeff(), 1e-6 * dc.cwiseAbs().maxCoeff()) << "the correction changed nothing";
+  be.restore_step();
+  EXPECT_EQ(be.step(), dc);
 }
 
 INSTANTIATE_TEST_SUITE_P(Forms, KktTest,

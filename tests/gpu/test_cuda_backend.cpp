@@ -119,6 +119,41 @@ TEST_P(CudaBackendTest, FirstFiveIteratesMatchTheCpu) {
 INSTANTIATE_TEST_SUITE_P(Configs, CudaBackendTest, ::testing::ValuesIn(own_configs()),
                          [](const ::testing::TestParamInfo<std::string>& param_info) { return param_info.param; });
 
+// The second-order correction (SolverBackend::correct_step) on both backends from the same
+// start: the corrected full step lands on the same iterate (to 1e-9 relative, or 10x the CPU's
+// own rounding sensitivity as above), and restore_step() gives back the uncorrected one.
+TEST_P(CudaBackendTest, CorrectedStepMatchesTheCpu) {
+  SKIP_WITHOUT_GPU();
+  Case c = make_case(GetParam());
+  if (c.problem->nc() == 0) GTEST_SKIP() << GetParam() << " has no constraints to correct";
+  Eigen::MatrixXd corrected[3], plain[3];  // CPU, GPU, CPU from the rounded start
+  for (int b = 0; b < 3; ++b) {
+    for (const bool restore : {false, true}) {
+      std::unique_ptr<SolverBackend> backend;
+      if (b == 1)
+        backend = std::make_unique<gpu::CudaBackend>(*c.problem);
+      else
+        backend = std::make_unique<CpuBackend>(*c.problem);
+      backend->set_refinement(options_of(c, 1).refinement);
+      if (b == 2) backend->set_iterate(rounded(c.problem->C0));
+      backend->evaluate();
+      ASSERT_TRUE(backend->compute_step(1.0, 1e-9).ok) << backend->name();
+      backend->trial(1.0);
+      ASSERT_TRUE(backend->correct_step()) << backend->name();
+      if (restore) backend->restore_step();
+      backend->accept(1.0);
+      (restore ? plain : corrected)[b] = backend->iterate();
+    }
+  }
+  const double self = relative(corrected[2], corrected[0]);
+  const double e = relative(corrected[1], corrected[0]);
+  std::printf("%s corrected step: GPU vs CPU relative difference %.2e (CPU from a start rounded by 1 ulp: %.2e)\n",
+              GetParam().c_str(), e, self);
+  EXPECT_LE(e, std::max(1e-9, 10.0 * self));
+  EXPECT_LE(relative(plain[1], plain[0]), std::max(1e-9, 10.0 * relative(plain[2], plain[0]))) << "restored steps differ";
+  EXPECT_GT(relative(corrected[0], plain[0]), 1e-9) << "the correction changed nothing: the test shows nothing";
+}
+
 // Converged at 1 s of horizon: the same objective and the same loaded contacts, frame by frame,
 // except where a force is near the threshold (within a factor 2 of 5% of the body weight). The
 // criterion is the (1e-6 relative, no contact loaded on one backend only), or, as for the

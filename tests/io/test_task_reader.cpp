@@ -330,6 +330,12 @@ TEST_F(TaskReader, ReadsAugmentedObjectives) {
   EXPECT_EQ(Task().solver.augmented_rounds, 8) << "the default";
 }
 
+TEST_F(TaskReader, ReadsTheSecondOrderCorrectionSwitch) {
+  EXPECT_TRUE(Task().solver.second_order_correction) << "the default";
+  const Task t = read_task(write("soc.yaml", std::string(kMinimal) + "solver: {second_order_correction: false}\n"));
+  EXPECT_FALSE(t.solver.second_order_correction);
+}
+
 // slip_limit takes its allowed speed from `speed` (m/s), default half the report's threshold, and
 // may be augmented.
 TEST_F(TaskReader, ReadsSlipLimitsAllowedSpeed) {
@@ -564,6 +570,8 @@ std::vector<ErrorCase> error_cases() {
        "objectives.0.speed", "must be > 0, got '0'"},
       {"SpeedOnContactSlip", minimal_with("objectives:\n  - {type: contact_slip, weight: 1, speed: 0.1}\n"), "speed: 0.1", 0,
        "objectives.0.speed", "objective type 'contact_slip' does not take the key 'speed'"},
+      {"SecondOrderCorrectionNotBoolean", minimal_with("solver: {second_order_correction: 1}\n"), "1}", 0,
+       "solver.second_order_correction", "expected true or false"},
       {"NegativeAugmentedRounds", minimal_with("solver: {augmented_rounds: -1}\n"), "-1", 0, "solver.augmented_rounds",
        "must be an integer >= 0, got '-1'"},
       {"NegativeWeight", minimal_with("objectives:\n  - {type: torque, weight: -1}\n"), "-1", 0,
