@@ -38,7 +38,8 @@ objectives:
   # raised over four solves, then up to 14 multiplier rounds on the torque, joint-limit and slip
   # excess (slip_limit: tangential speed of a loaded foot beyond 2.5 cm/s); contact_slip shapes
   # the stance early on. contact_slip scheduled alone to 1e7 left 0.60 m/s of slip and 12 mm of
-  # penetration once warm starts were lifted once (docs/results.md).
+  # penetration once warm starts were lifted once (docs/results.md). contact_slip ends at 3e6
+  # since the SQP's second-order correction (2026-12-22): ending at 1e5 it left 0.09 m/s.
   - {type: torque_limit, schedule: [10, 100, 1.0e3, 1.0e4], augmented: true}
   - {type: joint_limit, schedule: [10, 100, 1.0e3, 1.0e4], augmented: true}
   - {type: contact_slip, schedule: [1.0e3, 1.0e4, 1.0e5, 3.0e6]}
