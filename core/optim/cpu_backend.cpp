@@ -102,7 +102,7 @@ bool CpuBackend::correct_step() {
   const ThreadBudget budget(p_.threads);
   const auto t0 = Clock::now();
   const int n = p_.n(), nc = p_.nc(), b = p_.point_block(), B = p_.kkt_block(), Z = p_.num_control_points();
-  if (nc == 0 || Kstep_.size() != kkt_.rhs.size()) return false;
+  if (nc == 0 || Kstep_.size() != kkt_.rhs.size() || trial_eval_.Cg.cols() != Z) return false;  // no step or no trial yet
   // The control-point rows keep -b; the constraint rows take -(C(x + dc) - A dc).
   Eigen::VectorXd rhs = kkt_.rhs;
   for (int j = 0; j < Z; ++j) {
