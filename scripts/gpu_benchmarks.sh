@@ -98,8 +98,10 @@ if has ncu; then
 say "Nsight Compute: kernels of one humanoid iteration at 1000 frames"
 if command -v ncu > /dev/null; then
   # --clock-control none: measure the card as it is (the device tool's METHOD.md).
-  timeout "${NCU_TIMEOUT:-150}" ncu --clock-control none --print-summary per-kernel \
-    --section SpeedOfLight --section LaunchStats --section Occupancy \
+  # The first NCU_LAUNCHES kernels only (the bench's warm-up iteration, the same kernels as a timed
+  # one): every profiled kernel is replayed once per section pass, and a whole bench ran past 170 s.
+  timeout "${NCU_TIMEOUT:-150}" ncu --clock-control none --print-summary per-kernel --launch-count "${NCU_LAUNCHES:-400}" \
+    --section SpeedOfLight --section Occupancy \
     "$BIN/trajopt" -q bench configs/humanoid_walk.yaml --device cuda --frames 1000 --iterations 1 --no-sparse \
     > "$OUT/ncu_humanoid.txt" 2>&1
   echo "ncu exit code $?" >> "$OUT/ncu_humanoid.txt"

@@ -257,14 +257,20 @@ struct DeviceBcr::Impl {
   void run_solve(int mi, cudaStream_t stream);
   void solve_levels(int mi, cudaStream_t stream);
 
-  // With graphs, cuBLAS's workspace is ours: cublasSetStream resets the handle to its default pool, and a
-  // captured cuBLAS call must not allocate (cuBLAS documentation, "CUDA Graphs Support"). 4 MiB: what cuBLAS
-  // asks for below Hopper's 32.
+  // cuBLAS's workspace is ours, graphs or not: a captured cuBLAS call must not allocate (cuBLAS documentation,
+  // "CUDA Graphs Support"), and cublasSetStream resets the handle to its default pool. Direct solves use the
+  // same buffer so that cuBLAS picks the same kernels for both: with the default pool for direct solves and
+  // ours for graphs, the inverse mode's products differed in the last bits (H100, 2026-12-22). The size is
+  // the one cuBLAS recommends: 32 MiB from Hopper (compute capability 9) on, 4 MiB below.
   DeviceBuffer<unsigned char> cublas_workspace;
   void bind_stream(cudaStream_t stream) {
     TRAJOPT_CUBLAS_CHECK(cublasSetStream(handle, stream));
-    if (!graphs) return;
-    if (cublas_workspace.size() == 0) cublas_workspace.resize(std::size_t{4} << 20);
+    if (cublas_workspace.size() == 0) {
+      int device = 0, major = 0;
+      TRAJOPT_CUDA_CHECK(cudaGetDevice(&device));
+      TRAJOPT_CUDA_CHECK(cudaDeviceGetAttribute(&major, cudaDevAttrComputeCapabilityMajor, device));
+      cublas_workspace.resize(std::size_t{major >= 9 ? 32u : 4u} << 20);
+    }
     TRAJOPT_CUBLAS_CHECK(cublasSetWorkspace(handle, cublas_workspace.data(), cublas_workspace.size()));
   }
 

@@ -35,15 +35,17 @@ enum class BcrLu { Own, Cublas, CublasNoPivot, OwnNoPivot };
 // stay cuBLAS's). The solutions agree to rounding; the solver refines either.
 enum class BcrSolve { Inverse, Lu, LuKernel };
 // What a new DeviceBcr (and so the CUDA backend) uses (docs/performance.md, "Device BCR modes
-// measured", 2026-12-21): the unpivoted LU applied by triangular solves took the humanoid's
-// iteration at 1000 frames from 51.6 to 25.6 ms and its KKT solves' relative residual from 1.3e-5
-// (pivoted, as on the CPU) to 1.2e-10. Not Inverse: 23.5 ms, but its solves end at a residual of
-// 5e4 there (the explicit inverses of ill-conditioned blocks), which refinement cannot repair.
-inline constexpr BcrLu kDefaultBcrLu = BcrLu::CublasNoPivot;
-inline constexpr BcrSolve kDefaultBcrSolve = BcrSolve::Lu;
-// Solve graphs (set_graphs) for a new DeviceBcr. BcrLu::OwnNoPivot, BcrSolve::LuKernel and the graphs were written
-// on 2026-12-22 without a GPU to run them (their tests and the bench's A/B modes are in place): the defaults
-// stay as measured until they have run.
+// measured"): our unpivoted blocked LU applied by our triangular-solve kernel. On an H100
+// (2026-12-22) it took the humanoid's iteration at 1000 frames from 24.9 ms (cuBLAS's unpivoted
+// LU and getrs, the default since 2026-12-21, when that had replaced the pivoted LU's 51.6 ms) to
+// 13.2 ms, its KKT solves' relative residual the same (1.1e-10). Not Inverse: fast, but its solves
+// end at a residual of 5e4 there (the explicit inverses of ill-conditioned blocks), which
+// refinement cannot repair.
+inline constexpr BcrLu kDefaultBcrLu = BcrLu::OwnNoPivot;
+inline constexpr BcrSolve kDefaultBcrSolve = BcrSolve::LuKernel;
+// Solve graphs (set_graphs) for a new DeviceBcr: off. On the same H100 they save 2% once the solve
+// is one kernel a level (13.06 against 13.23 to 13.35 ms an iteration); the backend's tests ran
+// with them on once (the same results), not as the default.
 inline constexpr bool kDefaultBcrGraphs = false;
 
 // GPU time of factorize's phases, summed over the levels of the last factorize (cudaEvents between
