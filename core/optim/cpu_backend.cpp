@@ -98,11 +98,11 @@ StepInfo CpuBackend::compute_step(double gamma, double delta) {
   return info;
 }
 
-bool CpuBackend::correct_step() {
+std::optional<double> CpuBackend::correct_step() {
   const ThreadBudget budget(p_.threads);
   const auto t0 = Clock::now();
   const int n = p_.n(), nc = p_.nc(), b = p_.point_block(), B = p_.kkt_block(), Z = p_.num_control_points();
-  if (nc == 0 || Kstep_.size() != kkt_.rhs.size() || trial_eval_.Cg.cols() != Z) return false;  // no step or no trial yet
+  if (nc == 0 || Kstep_.size() != kkt_.rhs.size() || trial_eval_.Cg.cols() != Z) return std::nullopt;  // no step or no trial yet
   // The control-point rows keep -b; the constraint rows take -(C(x + dc) - A dc).
   Eigen::VectorXd rhs = kkt_.rhs;
   for (int j = 0; j < Z; ++j) {
@@ -117,14 +117,14 @@ bool CpuBackend::correct_step() {
     timings_.worst_kkt_residual = std::max(timings_.worst_kkt_residual, refined.relative_residual);
   } catch (const std::exception&) {
     timings_.solve += since(t0);
-    return false;
+    return std::nullopt;
   }
   timings_.solve += since(t0);
-  if (!sol.allFinite()) return false;
+  if (!sol.allFinite()) return std::nullopt;
   uncorrected_ = dC_;
   Eigen::MatrixXd unused;
   split_kkt_solution(p_, sol, dC_, unused);
-  return true;
+  return dC_.cwiseAbs().maxCoeff();
 }
 
 PointValues CpuBackend::trial(double alpha) {

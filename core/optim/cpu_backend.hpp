@@ -20,7 +20,7 @@ class CpuBackend final : public SolverBackend {
   StepInfo compute_step(double gamma, double delta) override;
   PointValues trial(double alpha) override;
   void accept(double alpha) override { C_ += alpha * dC_; }
-  bool correct_step() override;
+  std::optional<double> correct_step() override;
   void restore_step() override { dC_ = uncorrected_; }
   [[nodiscard]] std::vector<std::pair<std::string, double>> term_values() const override;
   [[nodiscard]] BackendTimings timings() const override { return timings_; }

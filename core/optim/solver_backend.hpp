@@ -5,6 +5,7 @@
 // does not know which backend it drives.
 #include <Eigen/Core>
 #include <algorithm>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -73,9 +74,10 @@ class SolverBackend {
   // Second-order correction (Nocedal & Wright, section 18.3): replaces the step by the solution
   // of the factorized KKT system whose constraint rows ask A dc = -(C(x + step) - A step), C at
   // the last trial, which must have been trial(1): where the full step failed only because the
-  // constraints curve, the corrected step lands on their linearization at x + step. Returns
-  // false, the step unchanged, where the solve fails. restore_step() brings the original back.
-  virtual bool correct_step() = 0;
+  // constraints curve, the corrected step lands on their linearization at x + step. Returns the
+  // corrected step's |dc|_inf, or nothing (the step unchanged) where the solve fails.
+  // restore_step() brings the original back.
+  virtual std::optional<double> correct_step() = 0;
   virtual void restore_step() = 0;
   // Per-term objective values at the last evaluate(), for the log.
   [[nodiscard]] virtual std::vector<std::pair<std::string, double>> term_values() const = 0;

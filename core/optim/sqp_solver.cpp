@@ -108,7 +108,7 @@ SqpResult solve_sqp(SolverBackend& backend, const SqpOptions& o, const SqpCallba
     // 2026-12-18). Where the bias exceeds |c|_1 the step is judged, as before, by f alone.
     const double removable_l1 = std::max(0.0, v.c_l1 - delta * step.lambda_l1);
     const double dphi = step.grad_dot_step - mu * removable_l1;
-    double alpha = 1.0, phit = phi0;
+    double alpha = 1.0, phit = phi0, step_inf = step.step_inf;  // |dc|_inf of the step taken
     PointValues t;
     bool accepted = false;
     int trials = 0;
@@ -124,16 +124,19 @@ SqpResult solve_sqp(SolverBackend& backend, const SqpOptions& o, const SqpCallba
         }
         // A full step that the constraints' curvature undid (more violation than at the start,
         // the Maratos effect): one try at its second-order correction before cutting it.
-        if (alpha == 1.0 && o.second_order_correction && t.finite && t.c_l1 >= v.c_l1 && backend.correct_step()) {
-          ++trials;
-          const PointValues tc = backend.trial(1.0);
-          if (sufficient(tc, 1.0)) {
-            t = tc;
-            phit = merit(tc);
-            accepted = rec.corrected = true;
-            break;
+        if (alpha == 1.0 && o.second_order_correction && t.finite && t.c_l1 >= v.c_l1) {
+          if (const std::optional<double> corrected_inf = backend.correct_step()) {
+            ++trials;
+            const PointValues tc = backend.trial(1.0);
+            if (sufficient(tc, 1.0)) {
+              t = tc;
+              phit = merit(tc);
+              step_inf = *corrected_inf;
+              accepted = rec.corrected = true;
+              break;
+            }
+            backend.restore_step();
           }
-          backend.restore_step();
         }
       }
     }
@@ -177,7 +180,7 @@ SqpResult solve_sqp(SolverBackend& backend, const SqpOptions& o, const SqpCallba
     rec.f = v.f;
     rec.c_inf = v.c_inf;
     rec.merit = merit(v);
-    rec.step_inf = alpha * step.step_inf;
+    rec.step_inf = alpha * step_inf;
     rec.alpha = alpha;
     rec.damping = gamma;
     rec.stationarity = step.stationarity;

@@ -164,6 +164,16 @@ struct CudaBackend::Impl {
     return v;
   }
 
+  // max_i |x_i| (cuBLAS's index of the first largest, then that one value): waits for the stream.
+  double max_abs(const double* x, long size) {
+    if (size == 0) return 0.0;
+    int index = 0;
+    TRAJOPT_CUBLAS_CHECK(cublasIdamax(blas, static_cast<int>(size), x, 1, &index));
+    double out = 0.0;
+    TRAJOPT_CUDA_CHECK(cudaMemcpyAsync(&out, x + (index - 1), sizeof(double), cudaMemcpyDeviceToHost, stream));
+    TRAJOPT_CUDA_CHECK(cudaStreamSynchronize(stream));
+    return std::abs(out);
+  }
   double norm(const double* x, long size) {
     double out = 0.0;
     TRAJOPT_CUBLAS_CHECK(cublasDnrm2(blas, static_cast<int>(size), x, 1, &out));  // waits for the stream
@@ -305,9 +315,9 @@ void CudaBackend::accept(double alpha) {
   axpy(d.C.data(), d.step, alpha, d.C.data(), d.size, d.stream);
 }
 
-bool CudaBackend::correct_step() {
+std::optional<double> CudaBackend::correct_step() {
   Impl& d = *impl_;
-  if (d.nc == 0) return false;
+  if (d.nc == 0) return std::nullopt;
   const auto t0 = Clock::now();
   const auto N = d.rhs0.size();
   d.rhs_corrected.resize(N);
@@ -320,10 +330,10 @@ bool CudaBackend::correct_step() {
   d.timings.bcr_solves += 1 + d.refine(d.corrected.data(), d.rhs_corrected.data());
   const bool finite = std::isfinite(d.norm(d.corrected.data(), static_cast<long>(N)));
   d.timings.solve += since(t0);
-  if (!finite) return false;
+  if (!finite) return std::nullopt;
   d.kkt.extract_step(d.corrected.data(), d.dC_corrected.data(), d.stream);
   d.step = d.dC_corrected.data();
-  return true;
+  return d.max_abs(d.step, d.size);
 }
 
 void CudaBackend::restore_step() { impl_->step = impl_->kkt.dC(); }

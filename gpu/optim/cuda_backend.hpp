@@ -37,7 +37,7 @@ class CudaBackend final : public SolverBackend {
   StepInfo compute_step(double gamma, double delta) override;
   PointValues trial(double alpha) override;
   void accept(double alpha) override;
-  bool correct_step() override;
+  std::optional<double> correct_step() override;
   void restore_step() override;
   [[nodiscard]] std::vector<std::pair<std::string, double>> term_values() const override;
   [[nodiscard]] BackendTimings timings() const override;

@@ -458,7 +458,7 @@ class ScriptedBackend final : public SolverBackend {
   }
   PointValues trial(double alpha) override { return at(c_ + alpha * dc_); }
   void accept(double alpha) override { c_ += alpha * dc_; }
-  bool correct_step() override { return false; }
+  std::optional<double> correct_step() override { return std::nullopt; }
   void restore_step() override {}
   std::vector<std::pair<std::string, double>> term_values() const override { return {}; }
   BackendTimings timings() const override { return {}; }
@@ -566,7 +566,7 @@ class HeavyConstrainedBackend final : public SolverBackend {
   }
   PointValues trial(double alpha) override { return at(x_ + alpha * dx_); }
   void accept(double alpha) override { x_ += alpha * dx_; }
-  bool correct_step() override { return false; }
+  std::optional<double> correct_step() override { return std::nullopt; }
   void restore_step() override {}
   std::vector<std::pair<std::string, double>> term_values() const override { return {}; }
   BackendTimings timings() const override { return {}; }
@@ -653,7 +653,7 @@ class BiasedConstraintBackend final : public SolverBackend {
   }
   PointValues trial(double alpha) override { return at(x_ + alpha * dx_, y_ + alpha * dy_); }
   void accept(double alpha) override { x_ += alpha * dx_, y_ += alpha * dy_; }
-  bool correct_step() override { return false; }
+  std::optional<double> correct_step() override { return std::nullopt; }
   void restore_step() override {}
   std::vector<std::pair<std::string, double>> term_values() const override { return {}; }
   BackendTimings timings() const override { return {}; }
@@ -728,14 +728,17 @@ class CircleBackend final : public SolverBackend {
     last_trial_ = z_ + alpha * d_;
     return at(last_trial_);
   }
-  void accept(double alpha) override { z_ += alpha * d_; }
-  bool correct_step() override {
+  void accept(double alpha) override {
+    z_ += alpha * d_;
+    taken.push_back(alpha * d_.cwiseAbs().maxCoeff());
+  }
+  std::optional<double> correct_step() override {
     ++corrections;
     saved_ = d_;
     Eigen::Vector3d rhs = rhs_;
     rhs(2) = K_.row(2).head<2>().dot(d_) - constraint(last_trial_);
     d_ = K_.partialPivLu().solve(rhs).head<2>();
-    return true;
+    return d_.cwiseAbs().maxCoeff();
   }
   void restore_step() override { d_ = saved_; }
   std::vector<std::pair<std::string, double>> term_values() const override { return {}; }
@@ -743,6 +746,7 @@ class CircleBackend final : public SolverBackend {
   void set_contact_params(const ContactParams&) override {}
   void set_refinement(const RefinementSettings&) override {}
   int corrections = 0;
+  std::vector<double> taken;  // alpha |dc|_inf of each accepted step
 
  private:
   static double constraint(const Eigen::Vector2d& z) { return z.squaredNorm() - 1.0; }
@@ -782,6 +786,9 @@ TEST(SqpDriver, SecondOrderCorrectionTakesFullStepsAlongACurvedConstraint) {
   EXPECT_LT(c.iterations, a.iterations) << a.message;
   EXPECT_NEAR(corrected.iterate()(0, 0), 1.0, 1e-6) << c.message;
   EXPECT_NEAR(corrected.iterate()(1, 0), 0.0, 1e-6) << c.message;
+  // Each record's |dc|_inf is the step taken, the corrected one where it was corrected.
+  ASSERT_EQ(corrected.taken.size(), c.history.size());
+  for (size_t k = 0; k < c.history.size(); ++k) EXPECT_DOUBLE_EQ(c.history[k].step_inf, corrected.taken[k]) << "iteration " << k;
 }
 
 TEST(PerFrameConstraints, HoldEveryFramesRootWrenchExactlyOnce) {
@@ -969,8 +976,10 @@ TEST_P(KktTest, SecondOrderCorrectionSolvesTheSystemWithTheTrialsConstraints) {
   ProblemEvaluation et;
   evaluate_problem(p, sp->C + dc, et, false);
   ASSERT_GT(et.c_inf, 0.0) << "the full step leaves no violation: nothing to correct";
-  ASSERT_TRUE(be.correct_step());
+  const std::optional<double> corrected_inf = be.correct_step();
+  ASSERT_TRUE(corrected_inf.has_value());
   const Eigen::MatrixXd corrected = be.step();
+  EXPECT_EQ(*corrected_inf, corrected.cwiseAbs().maxCoeff()) << "the norm returned is not the corrected step's";
 
   ProblemEvaluation e;
   evaluate_problem(p, sp->C, e, true);

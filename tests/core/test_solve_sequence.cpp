@@ -187,7 +187,7 @@ class CpuBackendWrapper : public SolverBackend {
   StepInfo compute_step(double gamma, double delta) override { return inner_.compute_step(gamma, delta); }
   PointValues trial(double alpha) override { return inner_.trial(alpha); }
   void accept(double alpha) override { inner_.accept(alpha); }
-  bool correct_step() override { return inner_.correct_step(); }
+  std::optional<double> correct_step() override { return inner_.correct_step(); }
   void restore_step() override { inner_.restore_step(); }
   [[nodiscard]] NamedValues term_values() const override { return inner_.term_values(); }
   [[nodiscard]] BackendTimings timings() const override { return inner_.timings(); }

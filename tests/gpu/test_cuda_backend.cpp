@@ -139,10 +139,16 @@ TEST_P(CudaBackendTest, CorrectedStepMatchesTheCpu) {
       backend->evaluate();
       ASSERT_TRUE(backend->compute_step(1.0, 1e-9).ok) << backend->name();
       backend->trial(1.0);
-      ASSERT_TRUE(backend->correct_step()) << backend->name();
+      const Eigen::MatrixXd start = backend->iterate();
+      const std::optional<double> corrected_inf = backend->correct_step();
+      ASSERT_TRUE(corrected_inf.has_value()) << backend->name();
       if (restore) backend->restore_step();
       backend->accept(1.0);
       (restore ? plain : corrected)[b] = backend->iterate();
+      if (!restore) {  // what correct_step returns is the corrected step's |dc|_inf
+        EXPECT_NEAR(*corrected_inf, (corrected[b] - start).cwiseAbs().maxCoeff(), 1e-12 * (1.0 + start.cwiseAbs().maxCoeff()))
+            << backend->name();
+      }
     }
   }
   const double self = relative(corrected[2], corrected[0]);
