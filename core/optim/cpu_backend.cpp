@@ -101,12 +101,13 @@ StepInfo CpuBackend::compute_step(double gamma, double delta) {
 std::optional<double> CpuBackend::correct_step() {
   const ThreadBudget budget(p_.threads);
   const auto t0 = Clock::now();
-  const int n = p_.n(), nc = p_.nc(), b = p_.point_block(), B = p_.kkt_block(), Z = p_.num_control_points();
+  const int n = p_.n(), nc = p_.nc(), b = p_.point_block(), Z = p_.num_control_points();
   if (nc == 0 || Kstep_.size() != kkt_.rhs.size() || trial_eval_.Cg.cols() != Z) return std::nullopt;  // no step or no trial yet
-  // The control-point rows keep -b; the constraint rows take -(C(x + dc) - A dc).
+  // The control-point rows keep -b; the constraint rows take -(C(x + dc) - A dc). Point j's rows
+  // start at j b (blocks of 4 points are contiguous, as in split_kkt_solution).
   Eigen::VectorXd rhs = kkt_.rhs;
   for (int j = 0; j < Z; ++j) {
-    const Eigen::Index o = static_cast<Eigen::Index>(j / 4) * B + (j % 4) * b + n;
+    const Eigen::Index o = static_cast<Eigen::Index>(j) * b + n;
     rhs.segment(o, nc) = Kstep_.segment(o, nc) - trial_eval_.Cg.col(j);
   }
   Eigen::VectorXd sol;
