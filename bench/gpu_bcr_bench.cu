@@ -250,7 +250,7 @@ int main(int argc, char** argv) {
     TRAJOPT_CUDA_CHECK(cudaGetDeviceProperties(&prop, 0));
     std::printf("device: %s, %d SMs; %d timed repetitions after one warm-up; 1 right-hand side; %s LU; %s solves\n",
                 prop.name, prop.multiProcessorCount, reps, lu == trajopt::gpu::BcrLu::Own ? "own" : lu == trajopt::gpu::BcrLu::Cublas ? "cuBLAS" : lu == trajopt::gpu::BcrLu::OwnNoPivot ? "own blocked unpivoted" : "cuBLAS unpivoted",
-                solve_mode == trajopt::gpu::BcrSolve::Inverse ? "inverse" : "getrs");
+                solve_mode == trajopt::gpu::BcrSolve::Inverse ? "inverse" : solve_mode == trajopt::gpu::BcrSolve::LuKernel ? "own kernel" : "getrs");
     std::printf("%6s %5s %7s %12s %11s %9s %10s %10s %11s %9s\n", "D", "B", "levels", "factor GFLOP",
                 "factor ms", "GFLOP/s", "solve ms", "resid", "device MiB", cpu ? "cpu ms" : "");
     Rng rng{42};

@@ -3,13 +3,14 @@
 result against the validity thresholds and the task's `expect` section, and report.
 
     scripts/run_suite.py [TASK.yaml | DIR]... [--trajopt BIN] [--device cpu|cuda|auto] [--jobs N]
-                         [--seeds K] [--out DIR] [--markdown FILE] [--json FILE] [--set KEY=VALUE]...
+                         [--seeds K [--first-seed S]] [--out DIR] [--markdown FILE] [--json FILE] [--set KEY=VALUE]...
                          [--gpu-summary FILE]...
 
 Without tasks: configs/*.yaml, configs/suite/*.yaml and configs/real/*.yaml that have an `expect` section (tasks on
 robots under ../shared are skipped, with a note, where ../shared is absent). For each task it
 runs `trajopt run` (and, with --seeds K, K more runs with `--seed 1..K`: perturbed initial
-guesses), then `trajopt report --json`, and prints one line per run and a table. A run passes
+guesses; --first-seed S makes them S..S+K-1, to extend an earlier robustness run), then
+`trajopt report --json`, and prints one line per run and a table. A run passes
 when every validity threshold and every expectation holds; the task passes when its unperturbed
 run passes and, with --seeds, at least 80% of the perturbed ones do. Where a run fails, the table
 says why: the solver stalled, constraints left, the body dragging (its root below half its start
@@ -275,6 +276,8 @@ def main():
     ap.add_argument("--device", choices=["cpu", "cuda", "auto"])
     ap.add_argument("--jobs", type=int, default=1, help="runs at a time (each gets cores / jobs threads)")
     ap.add_argument("--seeds", type=int, default=0, help="also K perturbed runs per task (--seed 1..K)")
+    ap.add_argument("--first-seed", type=int, default=1, metavar="S",
+                    help="the perturbed runs' first seed (default 1): --seed S..S+K-1")
     ap.add_argument("--out", default=os.path.join(os.getcwd(), "out", "suite"))
     ap.add_argument("--markdown")
     ap.add_argument("--json")
@@ -296,12 +299,16 @@ def main():
     if not tasks:
         print("run_suite: no task with an expect section", file=sys.stderr)
         return 2
+    if a.first_seed < 1:
+        print("run_suite: --first-seed must be at least 1 (seed 0 is the unperturbed run)", file=sys.stderr)
+        return 2
     jobs = max(1, a.jobs)
     threads = max(1, (os.cpu_count() or 1) // jobs)
-    work = [(t, s) for t in tasks for s in range(0, a.seeds + 1)]
+    seeds = [0] + list(range(a.first_seed, a.first_seed + a.seeds))
+    work = [(t, s) for t in tasks for s in seeds]
     rows = []
     os.makedirs(a.out, exist_ok=True)
-    summary = {"trajopt": a.trajopt, "device": a.device, "seeds": a.seeds, "jobs": jobs,
+    summary = {"trajopt": a.trajopt, "device": a.device, "seeds": a.seeds, "first_seed": a.first_seed, "jobs": jobs,
                "date": datetime.datetime.now().isoformat(timespec="seconds"), "processor": processor(),
                "cores": os.cpu_count(), "complete": False, "runs": rows,
                "skipped": [os.path.relpath(s, REPO) for s in skipped], "all_passed": None}

@@ -1,15 +1,16 @@
 // Blocked unpivoted LU, one thread block per matrix (gpu/linalg/batched_lu_nopivot.hpp).
-// Shared memory per panel p (nb = min(32, n - p) columns, rows p .. n-1):
-//   P[k * n + r]   = A(r, p + k)            the panel: L11 \ U11 on rows p .. p+nb-1, L21 below
-//   U[j * kLdU + k] = A(p + k, p + nb + j)  the row block right of the panel: A12, then U12
-// Phases, each ended by a barrier:
-//   load     P and U from A
-//   diag     warp 0 factorizes the nb x nb diagonal block of P (lane i owns row p + i; __syncwarp
-//            between the 32 elimination steps)
-//   solves   rows r >= p + nb:  L21(r, :) = A21(r, :) U11^-1  (one thread a row, in P)
-//            columns j:         U12(:, j) = L11^-1 A12(:, j)  (one thread a column, in U)
-//   update   A22 -= L21 U12 in global memory, each warp a 64 x 8 tile (2 rows x 8 columns a
-//            lane, rows lane and lane + 32), and P, U written back to A
+// Per panel p (nb = min(32, n - p) columns; q = p + nb; rest = n - q), thread t holds in registers
+// row p + t of the panel (v) and column q + t of the row block right of it (u):
+//   eliminate  the panel's nb steps, all rows at once: at step k every row below p + k subtracts
+//              its multiple of pivot row p + k, which its owner published to shared memory (two
+//              buffers, one barrier a step); the panel ends as L11 \ U11 over L21
+//   solve      each column of the row block: U12 = L11^-1 A12, L11 read from shared memory
+//   update     A22 -= L21 U12 in global memory (the L2 holds it), each warp a 64 x 16 tile (rows
+//              lane and lane + 32, 16 columns a lane), its A22 entries loaded before the products
+// Shared memory: P[k * n + r] = the panel's column k (rows p ..), U[k * ldu + j] = U12 row-major.
+// Why this shape (docs/performance.md, "Own LU kernel"): Nsight Compute's source view of the
+// first version (2026-12-22, H100) had the block's warps waiting at barriers while one warp
+// factorized the diagonal block, and the loads' address arithmetic outnumbering the products.
 #include <cuda_runtime.h>
 
 #include <cstddef>
@@ -24,104 +25,158 @@ namespace trajopt::gpu {
 namespace {
 
 constexpr int kPanel = 32;
-constexpr int kLdU = kPanel + 1;  // odd stride: threads of consecutive columns hit different banks
-constexpr int kThreads = 256;
-constexpr int kWarps = kThreads / 32;
-constexpr int kTileRows = 64;     // a warp's update tile: 64 rows (2 a lane) x 8 columns
-constexpr int kTileCols = 8;
+constexpr int kTileRows = 64;  // a warp's update tile: 64 rows (2 a lane) x 16 columns
+constexpr int kTileCols = 16;
 
-std::size_t shared_bytes(int n) { return static_cast<std::size_t>(kPanel + kLdU) * n * sizeof(double); }
+// U's row stride: whole tiles of columns (the update reads 16 columns as 8 aligned pairs), plus 2.
+__host__ __device__ constexpr int ld_u(int n) { return (n + kTileCols - 1) / kTileCols * kTileCols + 2; }
 
+std::size_t shared_bytes(int n) {
+  return (static_cast<std::size_t>(kPanel) * n + static_cast<std::size_t>(kPanel) * ld_u(n) + 2 * kPanel + 2) *
+         sizeof(double);
+}
+
+// One warp's 64 x 16 tile of A22 -= L21 U12: rows r0 and r0 + 32 (lane's), columns q + j0 ...
+// A is indexed in int: n^2 < 2^31 for n <= kLuNoPivotMaxBlock.
+__device__ void update_tile(double* A, const double* P, const double* U, int n, int q, int nb, int ldu, int r0,
+                            int j0, int cols) {
+  const bool ok0 = r0 < n, ok1 = r0 + 32 < n;
+  double* a = A + ((q + j0) * n + r0);
+  double c0[kTileCols], c1[kTileCols];
+#pragma unroll
+  for (int j = 0; j < kTileCols; ++j) {
+    const bool col = j0 + j < cols;
+    c0[j] = ok0 && col ? a[j * n] : 0.0;
+    c1[j] = ok1 && col ? a[j * n + 32] : 0.0;
+  }
+#pragma unroll 8
+  for (int k = 0; k < kPanel; ++k) {
+    if (k < nb) {
+      const double l0 = ok0 ? P[k * n + r0] : 0.0;
+      const double l1 = ok1 ? P[k * n + r0 + 32] : 0.0;
+      const double2* u2 = reinterpret_cast<const double2*>(U + k * ldu + j0);
+#pragma unroll
+      for (int j = 0; j < kTileCols / 2; ++j) {
+        const double2 u = u2[j];  // the same address for the whole warp: a broadcast
+        c0[2 * j] -= l0 * u.x;
+        c0[2 * j + 1] -= l0 * u.y;
+        c1[2 * j] -= l1 * u.x;
+        c1[2 * j + 1] -= l1 * u.y;
+      }
+    }
+  }
+#pragma unroll
+  for (int j = 0; j < kTileCols; ++j) {
+    if (j0 + j < cols) {
+      if (ok0) a[j * n] = c0[j];
+      if (ok1) a[j * n + 32] = c1[j];
+    }
+  }
+}
+
+// kThreads >= n: one panel row and one row-block column a thread.
+template <int kThreads>
 __global__ void __launch_bounds__(kThreads) batched_lu_nopivot_kernel(double* const* __restrict__ As, int n) {
-  extern __shared__ double smem[];
+  constexpr int kWarps = kThreads / 32;
+  extern __shared__ __align__(16) double smem[];  // 16: the update's double2 reads
+  const int ldu = ld_u(n);
   double* P = smem;                  // kPanel * n
-  double* U = smem + kPanel * n;     // kLdU * n (at most n - nb columns used)
+  double* U = P + kPanel * n;        // kPanel * ldu
+  double* prow = U + kPanel * ldu;   // 2 x kPanel: the pivot rows of the elimination steps
+  double* pinv = prow + 2 * kPanel;  // 2: their pivots' reciprocals
   double* A = As[blockIdx.x];
-  const int tid = threadIdx.x, lane = tid & 31, warp = tid >> 5;
+  const int t = threadIdx.x, lane = t & 31, warp = t >> 5;
 
   for (int p = 0; p < n; p += kPanel) {
     const int nb = min(kPanel, n - p);
-    const int q = p + nb;       // first row / column after the panel
-    const int rows = n - q;     // of L21 and A22
-    const int cols = n - q;     // of U12 and A22
-    // load
-    for (int t = tid; t < nb * (n - p); t += kThreads) {
-      const int k = t / (n - p), r = p + t % (n - p);
-      P[k * n + r] = A[static_cast<std::size_t>(p + k) * n + r];
-    }
-    for (int t = tid; t < cols * nb; t += kThreads) {
-      const int j = t / nb, k = t % nb;
-      U[j * kLdU + k] = A[static_cast<std::size_t>(q + j) * n + p + k];
+    const int q = p + nb;    // first row / column after the panel
+    const int rest = n - q;  // rows of L21 = columns of U12 = the order of A22
+    const int cols_padded = (rest + kTileCols - 1) / kTileCols * kTileCols;
+    const bool has_row = t < n - p, has_col = t < rest;
+    double* arow = A + (p * n + p + t);  // &A(p + t, p)
+    double* acol = A + ((q + t) * n + p);  // &A(p, q + t)
+    double v[kPanel], u[kPanel];  // both loaded now: the column's latency hides behind the elimination
+#pragma unroll
+    for (int c = 0; c < kPanel; ++c) v[c] = has_row && c < nb ? arow[c * n] : 0.0;
+#pragma unroll
+    for (int k = 0; k < kPanel; ++k) u[k] = has_col && k < nb ? acol[k] : 0.0;
+
+    // eliminate; columns past nb are zero in every row, so the steps need no column bounds
+    if (t == 0) {
+#pragma unroll
+      for (int c = 0; c < kPanel; ++c) prow[c] = v[c];
+      pinv[0] = 1.0 / v[0];
     }
     __syncthreads();
-    // diag: unblocked right-looking LU of the nb x nb block, rows p .. q-1 of P
-    if (warp == 0) {
-      const int i = lane;
-      for (int k = 0; k < nb - 1; ++k) {
-        if (i > k && i < nb) {
-          const double l = P[k * n + p + i] / P[k * n + p + k];
-          P[k * n + p + i] = l;
-          for (int c = k + 1; c < nb; ++c) P[c * n + p + i] -= l * P[c * n + p + k];
+#pragma unroll
+    for (int k = 0; k < kPanel; ++k) {
+      if (k < nb) {
+        const double* pr = prow + (k & 1) * kPanel;
+        if (t > k && has_row) {
+          v[k] *= pinv[k & 1];  // L(p + t, p + k); a zero pivot makes it inf or NaN, and U keeps the zero
+#pragma unroll
+          for (int c = k + 1; c < kPanel; ++c) v[c] -= v[k] * pr[c];
         }
-        __syncwarp();
+        if (t == k + 1 && t < nb) {  // row p + k + 1 is final: the next step's pivot row
+          double* next = prow + ((k + 1) & 1) * kPanel;
+#pragma unroll
+          for (int c = k + 1; c < kPanel; ++c) next[c] = v[c];
+          pinv[(k + 1) & 1] = 1.0 / v[k + 1];
+        }
+        __syncthreads();
+      }
+    }
+    if (has_row) {
+#pragma unroll
+      for (int c = 0; c < kPanel; ++c) {
+        if (c < nb) {
+          P[c * n + p + t] = v[c];
+          arow[c * n] = v[c];
+        }
       }
     }
     __syncthreads();
-    // solves: rows of L21, then columns of U12
-    for (int t = tid; t < rows + cols; t += kThreads) {
-      if (t < rows) {
-        const int r = q + t;
-        for (int c = 0; c < nb; ++c) {
-          double v = P[c * n + r];
-          for (int k = 0; k < c; ++k) v -= P[k * n + r] * P[c * n + p + k];
-          P[c * n + r] = v / P[c * n + p + c];
-        }
-      } else {
-        double* u = U + (t - rows) * kLdU;
-        for (int k = 1; k < nb; ++k) {
-          double v = u[k];
-          for (int i = 0; i < k; ++i) v -= P[i * n + p + k] * u[i];
-          u[k] = v;
+
+    // solve: U12(:, t) = L11^{-1} A12(:, t), L11 unit lower
+    if (has_col) {
+#pragma unroll
+      for (int k = 0; k < kPanel; ++k) {
+#pragma unroll
+        for (int i = k + 1; i < kPanel; ++i) {
+          if (i < nb) u[i] -= P[k * n + p + i] * u[k];
         }
       }
+#pragma unroll
+      for (int k = 0; k < kPanel; ++k) {
+        if (k < nb) {
+          U[k * ldu + t] = u[k];
+          acol[k] = u[k];
+        }
+      }
+    } else if (t < cols_padded) {  // the update's last tile reads whole tiles of columns
+#pragma unroll
+      for (int k = 0; k < kPanel; ++k) U[k * ldu + t] = 0.0;
     }
     __syncthreads();
-    // update: A22 -= L21 U12, warp tiles of 64 x 8
-    const int tile_rows = (rows + kTileRows - 1) / kTileRows;
-    const int tile_cols = (cols + kTileCols - 1) / kTileCols;
+
+    const int tile_rows = (rest + kTileRows - 1) / kTileRows;
+    const int tile_cols = cols_padded / kTileCols;
     for (int tile = warp; tile < tile_rows * tile_cols; tile += kWarps) {
-      const int r0 = q + (tile % tile_rows) * kTileRows + lane;
-      const int j0 = (tile / tile_rows) * kTileCols;  // column index into U12 (A22 column q + j)
-      const bool ok0 = r0 < n, ok1 = r0 + 32 < n;
-      double acc[2][kTileCols] = {};
-      for (int k = 0; k < nb; ++k) {
-        const double l0 = ok0 ? P[k * n + r0] : 0.0;
-        const double l1 = ok1 ? P[k * n + r0 + 32] : 0.0;
-#pragma unroll
-        for (int j = 0; j < kTileCols; ++j) {
-          const double u = j0 + j < cols ? U[(j0 + j) * kLdU + k] : 0.0;
-          acc[0][j] += l0 * u;
-          acc[1][j] += l1 * u;
-        }
-      }
-#pragma unroll
-      for (int j = 0; j < kTileCols; ++j) {
-        if (j0 + j >= cols) break;
-        if (ok0) A[static_cast<std::size_t>(q + j0 + j) * n + r0] -= acc[0][j];
-        if (ok1) A[static_cast<std::size_t>(q + j0 + j) * n + r0 + 32] -= acc[1][j];
-      }
+      update_tile(A, P, U, n, q, nb, ldu, q + (tile % tile_rows) * kTileRows + lane, (tile / tile_rows) * kTileCols,
+                  rest);
     }
-    // write back the panel (L11 \ U11 and L21) and U12: regions the update does not touch
-    for (int t = tid; t < nb * (n - p); t += kThreads) {
-      const int k = t / (n - p), r = p + t % (n - p);
-      A[static_cast<std::size_t>(p + k) * n + r] = P[k * n + r];
-    }
-    for (int t = tid; t < cols * nb; t += kThreads) {
-      const int j = t / nb, k = t % nb;
-      A[static_cast<std::size_t>(q + j) * n + p + k] = U[j * kLdU + k];
-    }
-    __syncthreads();  // A22 and the smem buffers are the next panel's input
+    __syncthreads();  // A22 is the next panel's input; P and U are rewritten
   }
+}
+
+template <int kThreads>
+void launch(double* const* A, int n, int batch, cudaStream_t stream) {
+  const std::size_t shared = shared_bytes(n);
+  // Above 48 KiB a kernel must opt in to the larger shared memory (per kernel, per device: cheap to repeat).
+  TRAJOPT_CUDA_CHECK(cudaFuncSetAttribute(batched_lu_nopivot_kernel<kThreads>,
+                                          cudaFuncAttributeMaxDynamicSharedMemorySize, static_cast<int>(shared)));
+  batched_lu_nopivot_kernel<kThreads><<<static_cast<unsigned>(batch), kThreads, shared, stream>>>(A, n);
+  TRAJOPT_CUDA_CHECK_LAUNCH();
 }
 
 }  // namespace
@@ -132,12 +187,12 @@ void batched_lu_nopivot(double* const* A, int n, int batch, void* stream) {
                                 " and batch >= 0, got n = " + std::to_string(n) + ", batch = " + std::to_string(batch));
   }
   if (batch == 0) return;
-  const std::size_t shared = shared_bytes(n);
-  // Above 48 KiB a kernel must opt in to the larger shared memory (per kernel, per device: cheap to repeat).
-  TRAJOPT_CUDA_CHECK(cudaFuncSetAttribute(batched_lu_nopivot_kernel, cudaFuncAttributeMaxDynamicSharedMemorySize,
-                                          static_cast<int>(shared)));
-  batched_lu_nopivot_kernel<<<static_cast<unsigned>(batch), kThreads, shared, static_cast<cudaStream_t>(stream)>>>(A, n);
-  TRAJOPT_CUDA_CHECK_LAUNCH();
+  // Whole warps, at least one thread a row; 8 warps (2 on each of the SM's register files) allow
+  // up to 255 registers a thread, 12 warps 168.
+  const auto s = static_cast<cudaStream_t>(stream);
+  if (n <= 128) launch<128>(A, n, batch, s);
+  else if (n <= 256) launch<256>(A, n, batch, s);
+  else launch<kLuNoPivotMaxBlock>(A, n, batch, s);
 }
 
 }  // namespace trajopt::gpu

@@ -2,11 +2,13 @@
 // Per thread block: the column is copied to shared memory and permuted (LAPACK's sequential row
 // swaps, by one thread), then the forward and the backward substitution run panel by panel:
 //   triangle  warp 0, lane i owns row p + i of the panel and holds its panel row of the factor in
-//             registers; column c's final value reaches the other lanes by a shuffle (32 steps,
-//             no barrier)
+//             registers (with U, the reciprocal of its pivot); column c's final value reaches the
+//             other lanes by a shuffle (32 steps, no barrier)
 //   update    every thread takes rows after the panel (before it, for U) and subtracts the
-//             panel's columns times the panel's solution: coalesced reads of the factor's columns
-// two barriers a panel. The factor is read once from global memory (n^2 doubles a column).
+//             panel's columns times the panel's solution: coalesced reads of the factor's
+//             columns, all 32 of a row issued together
+// two barriers a panel. Warp 0 loads the next panel's rows before its share of the update, so
+// that their latency hides behind it. The factor is read once from global memory (n^2 doubles a column).
 #include <cuda_runtime.h>
 
 #include <cstddef>
@@ -23,13 +25,60 @@ namespace {
 constexpr int kPanel = 32;  // one warp's rows
 constexpr unsigned kFull = 0xffffffffu;
 
+// A factor of order n, column-major. Offsets in int: n^2 < 2^31 for n <= kLuSolveMaxBlock, and
+// 32-bit offsets from a per-panel base keep the address arithmetic to one multiply-add a load
+// (size_t products cost about ten instructions each, 2026-12-22's Nsight source view).
+struct Factor {
+  const double* __restrict__ f;
+  int n;
+  // &F(r, c), for loads through the read-only path (the factor does not change during a solve)
+  __device__ const double* at(int r, int c) const { return f + (c * n + r); }
+};
+
+// Lane's row of the panel at p in L (columns before the diagonal), zero elsewhere.
+__device__ void load_lower_row(const Factor& F, int p, int lane, double (&row)[kPanel]) {
+  const int nb = min(kPanel, F.n - p);
+  const double* base = F.at(p + lane, p);
+#pragma unroll
+  for (int c = 0; c < kPanel; ++c) row[c] = (lane < nb && c < lane) ? __ldg(base + c * F.n) : 0.0;
+}
+
+// Lane's row of the panel at p in U (columns after the diagonal) and its pivot's reciprocal.
+__device__ void load_upper_row(const Factor& F, int p, int lane, double (&row)[kPanel], double& pivot_inv) {
+  const int nb = min(kPanel, F.n - p);
+  const double* base = F.at(p + lane, p);
+#pragma unroll
+  for (int c = 0; c < kPanel; ++c) row[c] = (lane < nb && c > lane && c < nb) ? __ldg(base + c * F.n) : 0.0;
+  pivot_inv = lane < nb ? 1.0 / __ldg(base + lane * F.n) : 1.0;
+}
+
+// x[r] -= sum over the panel's columns c of F(r, p + c) x[p + c]. The 32 loads are issued before
+// the products (a load next to its product exposed the memory latency 32 times a panel).
+__device__ void subtract_panel(const Factor& F, const double* x, int p, int nb, int r, double& xr) {
+  const double* base = F.at(r, p);
+  double a[kPanel];
+  if (nb == kPanel) {
+#pragma unroll
+    for (int c = 0; c < kPanel; ++c) a[c] = __ldg(base + c * F.n);
+  } else {
+#pragma unroll
+    for (int c = 0; c < kPanel; ++c) a[c] = c < nb ? __ldg(base + c * F.n) : 0.0;
+  }
+  double s[4] = {0.0, 0.0, 0.0, 0.0};  // four partial sums: a chain of 8 products, not 32
+#pragma unroll
+  for (int c = 0; c < kPanel; ++c) s[c % 4] += a[c] * x[p + min(c, nb - 1)];
+  xr -= (s[0] + s[1]) + (s[2] + s[3]);
+}
+
 __global__ void batched_lu_solve_kernel(const double* const* __restrict__ factors, const int* __restrict__ pivots,
                                         double* const* __restrict__ rhs, int n, int ldb) {
   extern __shared__ double x[];  // n doubles: this block's column
-  const double* __restrict__ f = factors[blockIdx.x];
+  const Factor F{factors[blockIdx.x], n};
   double* b = rhs[blockIdx.x] + static_cast<std::size_t>(blockIdx.y) * ldb;
   const int tid = threadIdx.x, nt = blockDim.x, lane = tid & 31, warp = tid >> 5;
-  const auto at = [&](int r, int c) { return f[static_cast<std::size_t>(c) * n + r]; };
+  double row[kPanel];  // warp 0: lane's row of the current panel
+  double pivot_inv = 1.0;
+  if (warp == 0) load_lower_row(F, 0, lane, row);
 
   for (int r = tid; r < n; r += nt) x[r] = b[r];
   __syncthreads();
@@ -50,25 +99,20 @@ __global__ void batched_lu_solve_kernel(const double* const* __restrict__ factor
   for (int p = 0; p < n; p += kPanel) {
     const int nb = min(kPanel, n - p);
     if (warp == 0) {
-      const bool mine = lane < nb;
-      double xr = mine ? x[p + lane] : 0.0;
-      double row[kPanel];  // L(p + lane, p + c) for c < lane
-#pragma unroll
-      for (int c = 0; c < kPanel; ++c) row[c] = (mine && c < lane) ? at(p + lane, p + c) : 0.0;
+      double xr = lane < nb ? x[p + lane] : 0.0;
 #pragma unroll
       for (int c = 0; c < kPanel; ++c) {  // lane c is final once columns 0 .. c-1 are applied
         const double xc = __shfl_sync(kFull, xr, c);
         if (c < lane) xr -= row[c] * xc;
       }
-      if (mine) x[p + lane] = xr;
+      if (lane < nb) x[p + lane] = xr;
     }
     __syncthreads();
-    for (int r = p + nb + tid; r < n; r += nt) {
-      double acc = 0.0;
-#pragma unroll 8
-      for (int c = 0; c < nb; ++c) acc += at(r, p + c) * x[p + c];
-      x[r] -= acc;
+    if (warp == 0) {  // the next panel's rows (the first of U after the last of L)
+      if (p + kPanel < n) load_lower_row(F, p + kPanel, lane, row);
+      else load_upper_row(F, ((n - 1) / kPanel) * kPanel, lane, row, pivot_inv);
     }
+    for (int r = p + nb + tid; r < n; r += nt) subtract_panel(F, x, p, nb, r, x[r]);
     __syncthreads();
   }
 
@@ -76,28 +120,20 @@ __global__ void batched_lu_solve_kernel(const double* const* __restrict__ factor
   for (int p = ((n - 1) / kPanel) * kPanel; p >= 0; p -= kPanel) {
     const int nb = min(kPanel, n - p);
     if (warp == 0) {
-      const bool mine = lane < nb;
-      double xr = mine ? x[p + lane] : 0.0;
-      double row[kPanel];  // U(p + lane, p + c) for lane <= c < nb
-#pragma unroll
-      for (int c = 0; c < kPanel; ++c) row[c] = (mine && c >= lane && c < nb) ? at(p + lane, p + c) : 0.0;
+      double xr = lane < nb ? x[p + lane] : 0.0;
 #pragma unroll
       for (int c = kPanel - 1; c >= 0; --c) {  // lane c is final once columns nb-1 .. c+1 are applied
         if (c < nb) {                          // the same for the whole warp
-          if (lane == c) xr /= row[c];
+          if (lane == c) xr *= pivot_inv;
           const double xc = __shfl_sync(kFull, xr, c);
           if (lane < c) xr -= row[c] * xc;
         }
       }
-      if (mine) x[p + lane] = xr;
+      if (lane < nb) x[p + lane] = xr;
     }
     __syncthreads();
-    for (int r = tid; r < p; r += nt) {
-      double acc = 0.0;
-#pragma unroll 8
-      for (int c = 0; c < nb; ++c) acc += at(r, p + c) * x[p + c];
-      x[r] -= acc;
-    }
+    if (warp == 0 && p > 0) load_upper_row(F, p - kPanel, lane, row, pivot_inv);
+    for (int r = tid; r < p; r += nt) subtract_panel(F, x, p, nb, r, x[r]);
     __syncthreads();
   }
 
