@@ -7,8 +7,11 @@
 //   update    every thread takes rows after the panel (before it, for U) and subtracts the
 //             panel's columns times the panel's solution: coalesced reads of the factor's
 //             columns, all 32 of a row issued together
-// two barriers a panel. Warp 0 loads the next panel's rows before its share of the update, so
-// that their latency hides behind it. The factor is read once from global memory (n^2 doubles a column).
+// two barriers a panel. Warp 0 loads the next panel's rows before its share of the update, and
+// for n <= 192 (one row a thread) every thread loads its part of the next panel's update right
+// after the current one: the loads fly during the next triangle and barrier, and the update
+// waits for no memory (Nsight Compute, 2026-12-22: the update's loads were 40% of the kernel's
+// time). The factor is read once from global memory (n^2 doubles a column).
 #include <cuda_runtime.h>
 
 #include <cstddef>
@@ -52,11 +55,9 @@ __device__ void load_upper_row(const Factor& F, int p, int lane, double (&row)[k
   pivot_inv = lane < nb ? 1.0 / __ldg(base + lane * F.n) : 1.0;
 }
 
-// x[r] -= sum over the panel's columns c of F(r, p + c) x[p + c]. The 32 loads are issued before
-// the products (a load next to its product exposed the memory latency 32 times a panel).
-__device__ void subtract_panel(const Factor& F, const double* x, int p, int nb, int r, double& xr) {
+// F(r, p + c) for the panel's columns c < nb, zero past them: a row's part of a panel update.
+__device__ void load_panel_row(const Factor& F, int p, int nb, int r, double (&a)[kPanel]) {
   const double* base = F.at(r, p);
-  double a[kPanel];
   if (nb == kPanel) {
 #pragma unroll
     for (int c = 0; c < kPanel; ++c) a[c] = __ldg(base + c * F.n);
@@ -64,13 +65,29 @@ __device__ void subtract_panel(const Factor& F, const double* x, int p, int nb, 
 #pragma unroll
     for (int c = 0; c < kPanel; ++c) a[c] = c < nb ? __ldg(base + c * F.n) : 0.0;
   }
+}
+
+// x[r] -= sum over the panel's columns c < nb of a[c] x[p + c] (a[c] = 0 from nb on).
+__device__ void subtract_row(const double (&a)[kPanel], const double* x, int p, int nb, double& xr) {
   double s[4] = {0.0, 0.0, 0.0, 0.0};  // four partial sums: a chain of 8 products, not 32
 #pragma unroll
   for (int c = 0; c < kPanel; ++c) s[c % 4] += a[c] * x[p + min(c, nb - 1)];
   xr -= (s[0] + s[1]) + (s[2] + s[3]);
 }
 
-__global__ void batched_lu_solve_kernel(const double* const* __restrict__ factors, const int* __restrict__ pivots,
+// x[r] -= sum over the panel's columns c of F(r, p + c) x[p + c]. The 32 loads are issued before
+// the products (a load next to its product exposed the memory latency 32 times a panel).
+__device__ void subtract_panel(const Factor& F, const double* x, int p, int nb, int r, double& xr) {
+  double a[kPanel];
+  load_panel_row(F, p, nb, r, a);
+  subtract_row(a, x, p, nb, xr);
+}
+
+// kOwnRows: n <= kOwnRowsMax = blockDim.x, one row a thread (a separate instantiation, so that
+// the general case does not pay the prefetch's registers), two blocks an SM (up to 170 registers).
+constexpr int kOwnRowsMax = 192;
+template <bool kOwnRows>
+__global__ void __launch_bounds__(kOwnRows ? kOwnRowsMax : 256, kOwnRows ? 2 : 1) batched_lu_solve_kernel(const double* const* __restrict__ factors, const int* __restrict__ pivots,
                                         double* const* __restrict__ rhs, int n, int ldb) {
   extern __shared__ double x[];  // n doubles: this block's column
   const Factor F{factors[blockIdx.x], n};
@@ -79,6 +96,11 @@ __global__ void batched_lu_solve_kernel(const double* const* __restrict__ factor
   double row[kPanel];  // warp 0: lane's row of the current panel
   double pivot_inv = 1.0;
   if (warp == 0) load_lower_row(F, 0, lane, row);
+  // Up to one row a thread (n <= blockDim.x): thread tid updates row tid and loads its part of the
+  // next panel right after the current one, so that the loads fly during the next triangle.
+  const int last = ((n - 1) / kPanel) * kPanel;  // the last panel, the backward sweep's first
+  double a[kPanel];
+  if (kOwnRows && tid >= min(kPanel, n) && tid < n) load_panel_row(F, 0, min(kPanel, n), tid, a);
 
   for (int r = tid; r < n; r += nt) x[r] = b[r];
   __syncthreads();
@@ -110,14 +132,24 @@ __global__ void batched_lu_solve_kernel(const double* const* __restrict__ factor
     __syncthreads();
     if (warp == 0) {  // the next panel's rows (the first of U after the last of L)
       if (p + kPanel < n) load_lower_row(F, p + kPanel, lane, row);
-      else load_upper_row(F, ((n - 1) / kPanel) * kPanel, lane, row, pivot_inv);
+      else load_upper_row(F, last, lane, row, pivot_inv);
     }
-    for (int r = p + nb + tid; r < n; r += nt) subtract_panel(F, x, p, nb, r, x[r]);
+    if constexpr (kOwnRows) {  // row tid: this panel's factor entries were loaded a panel ago
+      if (tid >= p + nb && tid < n) subtract_row(a, x, p, nb, x[tid]);
+      const int pn = p + kPanel;  // the next panel's (forward) or the last panel's (backward)
+      if (pn < n) {
+        if (tid >= pn + min(kPanel, n - pn) && tid < n) load_panel_row(F, pn, min(kPanel, n - pn), tid, a);
+      } else if (tid < last) {
+        load_panel_row(F, last, n - last, tid, a);
+      }
+    } else {
+      for (int r = p + nb + tid; r < n; r += nt) subtract_panel(F, x, p, nb, r, x[r]);
+    }
     __syncthreads();
   }
 
   // Backward: U x = y, U upper with its diagonal; panels from the last.
-  for (int p = ((n - 1) / kPanel) * kPanel; p >= 0; p -= kPanel) {
+  for (int p = last; p >= 0; p -= kPanel) {
     const int nb = min(kPanel, n - p);
     if (warp == 0) {
       double xr = lane < nb ? x[p + lane] : 0.0;
@@ -133,7 +165,12 @@ __global__ void batched_lu_solve_kernel(const double* const* __restrict__ factor
     }
     __syncthreads();
     if (warp == 0 && p > 0) load_upper_row(F, p - kPanel, lane, row, pivot_inv);
-    for (int r = tid; r < p; r += nt) subtract_panel(F, x, p, nb, r, x[r]);
+    if constexpr (kOwnRows) {
+      if (tid < p) subtract_row(a, x, p, nb, x[tid]);
+      if (tid < p - kPanel) load_panel_row(F, p - kPanel, kPanel, tid, a);
+    } else {
+      for (int r = tid; r < p; r += nt) subtract_panel(F, x, p, nb, r, x[r]);
+    }
     __syncthreads();
   }
 
@@ -155,8 +192,10 @@ void batched_lu_solve(const double* const* factors, const int* pivots, double* c
   // One thread a row up to 256 rows (the KKT blocks are 96 to 188), whole warps.
   const int threads = n >= 256 ? 256 : ((n + 31) / 32) * 32;
   const std::size_t shared = static_cast<std::size_t>(n) * sizeof(double);
-  batched_lu_solve_kernel<<<dim3(static_cast<unsigned>(batch), static_cast<unsigned>(m)), threads, shared,
-                            static_cast<cudaStream_t>(stream)>>>(factors, pivots, rhs, n, ldb);
+  const dim3 grid(static_cast<unsigned>(batch), static_cast<unsigned>(m));
+  const auto s = static_cast<cudaStream_t>(stream);
+  if (n <= kOwnRowsMax) batched_lu_solve_kernel<true><<<grid, threads, shared, s>>>(factors, pivots, rhs, n, ldb);
+  else batched_lu_solve_kernel<false><<<grid, threads, shared, s>>>(factors, pivots, rhs, n, ldb);
   TRAJOPT_CUDA_CHECK_LAUNCH();
 }
 
