@@ -2,7 +2,7 @@
 // KKT-shaped SBT systems, with cudaEvents after a warm-up, and prints the factorization's FLOP count and rate.
 // Not a test: nothing here passes or fails (the residual is printed as a sanity check).
 //
-//   gpu_bcr_bench [--reps N] [--cpu] [--breakdown] [--lu own|cublas|nopivot|own-nopivot] [--solve inverse|lu|kernel] [--profile] [D:B ...]
+//   gpu_bcr_bench [--reps N] [--cpu] [--breakdown] [--lu own|cublas|nopivot|own-nopivot] [--solve inverse|lu|kernel] [--wide auto|always|never] [--profile] [D:B ...]
 //     --reps N      timed repetitions per size (default 5; the mean is printed)
 //     --cpu         also time the CPU BlockCyclicReduction (all OpenMP threads) on the same matrix
 //     --breakdown   also time the top level's cuBLAS batched primitives alone (getrf, getrs with 2B columns,
@@ -11,6 +11,8 @@
 //                   (our blocked one without pivoting); default: the library's
 //     --solve       how the factors are applied: explicit inverses, getrs, or our batched
 //                   triangular-solve kernel (default: the library's)
+//     --wide        where the factorization's many-column solves use our kernel (DeviceBcr::set_wide;
+//                   default auto)
 //     --profile     also print the factorization's GPU time by phase (LU, getrs, Schur GEMMs, the rest),
 //                   from cudaEvents between its launches, of the last timed repetition
 //     D:B           sizes (default 101:96 251:96 64:188 251:188 1001:188 2501:188)
@@ -205,6 +207,7 @@ int main(int argc, char** argv) {
   trajopt::gpu::BcrLu lu = trajopt::gpu::kDefaultBcrLu;
   trajopt::gpu::BcrSolve solve_mode = trajopt::gpu::kDefaultBcrSolve;
   bool profile = false;
+  trajopt::gpu::BcrWide wide = trajopt::gpu::BcrWide::Auto;
   std::vector<Size> sizes;
   for (int a = 1; a < argc; ++a) {
     const std::string arg = argv[a];
@@ -231,6 +234,15 @@ int main(int argc, char** argv) {
       solve_mode = v == "inverse"  ? trajopt::gpu::BcrSolve::Inverse
                    : v == "kernel" ? trajopt::gpu::BcrSolve::LuKernel
                                    : trajopt::gpu::BcrSolve::Lu;
+    } else if (arg == "--wide" && a + 1 < argc) {
+      const std::string v = argv[++a];
+      if (v != "auto" && v != "always" && v != "never") {
+        std::fprintf(stderr, "gpu_bcr_bench: --wide takes auto, always or never, got '%s'\n", v.c_str());
+        return 2;
+      }
+      wide = v == "always" ? trajopt::gpu::BcrWide::Always
+             : v == "never" ? trajopt::gpu::BcrWide::Never
+                            : trajopt::gpu::BcrWide::Auto;
     } else if (arg == "--profile") {
       profile = true;
     } else if (arg == "--breakdown") {
@@ -238,7 +250,7 @@ int main(int argc, char** argv) {
     } else if (arg.find(':') != std::string::npos) {
       sizes.push_back({std::atol(arg.c_str()), std::atol(arg.c_str() + arg.find(':') + 1)});
     } else {
-      std::fprintf(stderr, "gpu_bcr_bench: unknown argument '%s' (usage: [--reps N] [--cpu] [--breakdown] [--lu own|cublas|nopivot|own-nopivot] [--solve inverse|lu|kernel] [--profile] [D:B ...])\n",
+      std::fprintf(stderr, "gpu_bcr_bench: unknown argument '%s' (usage: [--reps N] [--cpu] [--breakdown] [--lu own|cublas|nopivot|own-nopivot] [--solve inverse|lu|kernel] [--wide auto|always|never] [--profile] [D:B ...])\n",
                    arg.c_str());
       return 2;
     }
@@ -264,6 +276,7 @@ int main(int argc, char** argv) {
       DeviceBcr bcr;
       bcr.set_lu(lu);
       bcr.set_solve(solve_mode);
+      bcr.set_wide(wide);
       bcr.set_profiling(profile);
       Timer t;
       double f_ms = 0.0, s_ms = 0.0;

@@ -36,6 +36,7 @@
 #include "gpu/linalg/batched_lu.hpp"
 #include "gpu/linalg/batched_lu_nopivot.hpp"
 #include "gpu/linalg/batched_lu_solve.hpp"
+#include "gpu/linalg/batched_lu_solve_wide.hpp"
 #include "gpu/linalg/bcr_errors.hpp"
 #include "gpu/linalg/device_bcr.hpp"
 #include "gpu/util/cuda_check.hpp"
@@ -211,6 +212,7 @@ struct DeviceBcr::Impl {
   bool factorized = false;
   BcrLu lu = kDefaultBcrLu;
   BcrSolve solve = kDefaultBcrSolve;
+  BcrWide wide = BcrWide::Auto;
   long D = 0, B = 0;
   bool shaped_inverse = false;      // the solve mode the workspace was shaped for
 
@@ -339,6 +341,12 @@ struct DeviceBcr::Impl {
 
   // A^{-1} X for `batch` factorized blocks behind `fac` and right-hand sides behind `rhs` (m columns, ld ldb).
   void getrs(double* const* fac, const int* p, double* const* rhs, int Bi, int m, int ldb, int batch) {
+    if (unpivoted() && solve == BcrSolve::LuKernel && Bi <= kLuSolveWideMaxBlock && wide_kernel_wins(batch, m)) {
+      cudaStream_t stream = nullptr;
+      TRAJOPT_CUBLAS_CHECK(cublasGetStream(handle, &stream));  // the caller's: bind_stream set it
+      batched_lu_solve_wide(fac, rhs, Bi, m, ldb, batch, stream);
+      return;
+    }
     if (unpivoted()) {  // L U X = R: two triangular solves, no row interchanges
       const double one = 1.0;
       TRAJOPT_CUBLAS_CHECK(cublasDtrsmBatched(handle, CUBLAS_SIDE_LEFT, CUBLAS_FILL_MODE_LOWER, CUBLAS_OP_N,
@@ -363,8 +371,24 @@ struct DeviceBcr::Impl {
   [[nodiscard]] long ld_rhs(int k) const { return dk[k] * B; }
   [[nodiscard]] long ld_y() const { return n_odd0 * B; }
 
+  int sm_count = 0;  // of the device the handle was created on
   void ensure_handle() {
-    if (!handle) TRAJOPT_CUBLAS_CHECK(cublasCreate(&handle));
+    if (handle) return;
+    TRAJOPT_CUBLAS_CHECK(cublasCreate(&handle));
+    int device = 0;
+    TRAJOPT_CUDA_CHECK(cudaGetDevice(&device));
+    TRAJOPT_CUDA_CHECK(cudaDeviceGetAttribute(&sm_count, cudaDevAttrMultiProcessorCount, device));
+  }
+
+  // Whether our many-column kernel or cuBLAS's batched trsm solves `batch` blocks for m columns:
+  // ours while its thread blocks (one a block and 32 columns, one an SM at a time) fill the card
+  // at most twice. Measured on an H100 (2026-12-22, docs/performance.md "fourth round"): ours
+  // took about 0.14 ms a wave of thread blocks against cuBLAS's 0.28 ms a level, so it wins on
+  // the reduction's deep levels (few blocks) and loses on its first ones (1001 blocks of 188:
+  // 14.3 against 8.1 ms for all levels when it took every level).
+  [[nodiscard]] bool wide_kernel_wins(int batch, int m) const {
+    if (wide != BcrWide::Auto) return wide == BcrWide::Always;
+    return static_cast<long>(batch) * ((m + 31) / 32) <= 2L * sm_count;
   }
 
   // Allocates the levels for (D, B) and the solve mode; nothing when they are unchanged.
@@ -482,6 +506,12 @@ void DeviceBcr::set_profiling(bool on) {
   impl_->profiling = on;
 }
 BcrProfile DeviceBcr::profile() const { return impl_ ? impl_->last_profile : BcrProfile{}; }
+
+void DeviceBcr::set_wide(BcrWide wide) {
+  if (!impl_) impl_ = std::make_unique<Impl>();
+  impl_->wide = wide;
+}
+BcrWide DeviceBcr::wide() const { return impl_ ? impl_->wide : BcrWide::Auto; }
 
 void DeviceBcr::set_graphs(bool on) {
   if (!impl_) impl_ = std::make_unique<Impl>();

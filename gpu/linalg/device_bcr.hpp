@@ -31,9 +31,16 @@ enum class BcrLu { Own, Cublas, CublasNoPivot, OwnNoPivot };
 // GEMMs only; Lu: getrs on the LU factors throughout, as the CPU BCR does (two batched getrs a solve
 // level, latency-bound); LuKernel: as Lu, but the solves' few-column right-hand sides (at most
 // kLuSolveMaxColumns, gpu/linalg/batched_lu_solve.hpp) go through our batched triangular-solve kernel,
-// one launch a level instead of cuBLAS's general trsm or getrs (the factorization's 2B-column solves
-// stay cuBLAS's). The solutions agree to rounding; the solver refines either.
+// one launch a level instead of cuBLAS's general trsm or getrs; with unpivoted factors, on the
+// levels with few blocks, the factorization's 2B-column solves go through our many-column kernel
+// (gpu/linalg/batched_lu_solve_wide.hpp) instead of cuBLAS's batched trsm, which wins on the levels
+// with many. The solutions agree to rounding; the solver refines either.
 enum class BcrSolve { Inverse, Lu, LuKernel };
+// Where BcrSolve::LuKernel with unpivoted factors puts the factorization's 2B-column solves: our
+// many-column kernel on the levels whose thread blocks fill the card at most twice, cuBLAS's
+// batched trsm on the others (Auto, the default), ours on every level (Always) or on none (Never,
+// as before 2026-12-22's session 20). Always and Never are for measurements.
+enum class BcrWide { Auto, Always, Never };
 // What a new DeviceBcr (and so the CUDA backend) uses (docs/performance.md, "Device BCR modes
 // measured"): our unpivoted blocked LU applied by our triangular-solve kernel. On an H100
 // (2026-12-22) it took the humanoid's iteration at 1000 frames from 24.9 ms (cuBLAS's unpivoted
@@ -88,6 +95,8 @@ class DeviceBcr {
   // at the first solve of a shape and m and replay it afterwards: one launch instead of eight a level (default:
   // kDefaultBcrGraphs); off runs the same launches directly (the results are the same bits). Where capture
   // fails, graphs turn off (graphs() false) and graph_failure() says why; that solve and later ones run directly.
+  void set_wide(BcrWide wide);
+  [[nodiscard]] BcrWide wide() const;
   void set_graphs(bool on);
   [[nodiscard]] bool graphs() const;
   [[nodiscard]] std::string graph_failure() const;

@@ -72,7 +72,8 @@ E choice_from_environment(const char* name, E fallback, std::initializer_list<st
 
 // TRAJOPT_GPU_BCR_SOLVE=lu|kernel|inverse: how the device BCR applies its factors; TRAJOPT_GPU_BCR_LU=
 // cublas|own|nopivot|own-nopivot: which LU it uses (gpu/linalg/device_bcr.hpp: the defaults and why);
-// TRAJOPT_GPU_BCR_GRAPH=on|off: whether its solves replay CUDA graphs. For A/B measurements of one binary,
+// TRAJOPT_GPU_BCR_GRAPH=on|off: whether its solves replay CUDA graphs; TRAJOPT_GPU_BCR_WIDE=auto|always|never:
+// where its factorization's many-column solves use our kernel. For A/B measurements of one binary,
 // not task settings.
 BcrSolve bcr_solve_from_environment() {
   return choice_from_environment("TRAJOPT_GPU_BCR_SOLVE", kDefaultBcrSolve,
@@ -144,6 +145,8 @@ struct CudaBackend::Impl {
     bcr.set_solve(bcr_solve_from_environment());
     bcr.set_lu(bcr_lu_from_environment());
     bcr.set_graphs(choice_from_environment("TRAJOPT_GPU_BCR_GRAPH", kDefaultBcrGraphs, {{"on", true}, {"off", false}}));
+    bcr.set_wide(choice_from_environment("TRAJOPT_GPU_BCR_WIDE", BcrWide::Auto,
+                                         {{"auto", BcrWide::Auto}, {"always", BcrWide::Always}, {"never", BcrWide::Never}}));
     C.resize(static_cast<std::size_t>(size));
     Ctrial.resize(static_cast<std::size_t>(size));
     step = kkt.dC();

@@ -33,6 +33,7 @@ struct BcrConfig {
   BcrLu lu;
   BcrSolve solve;
   const char* name;
+  gpu::BcrWide wide = gpu::BcrWide::Auto;  // where the factorization's many-column solves use our kernel
 };
 constexpr BcrConfig kConfigs[] = {{BcrLu::Cublas, BcrSolve::Inverse, "cuBLAS LU, inverse solves"},
                                   {BcrLu::Own, BcrSolve::Inverse, "own LU, inverse solves"},
@@ -44,10 +45,16 @@ constexpr BcrConfig kConfigs[] = {{BcrLu::Cublas, BcrSolve::Inverse, "cuBLAS LU,
                                   {BcrLu::Cublas, BcrSolve::LuKernel, "cuBLAS LU, our solve kernel"},
                                   // Our blocked LU without pivoting, with either solve.
                                   {BcrLu::OwnNoPivot, BcrSolve::LuKernel, "own blocked LU without pivoting, our solve kernel"},
-                                  {BcrLu::OwnNoPivot, BcrSolve::Lu, "own blocked LU without pivoting, triangular solves"}};
+                                  {BcrLu::OwnNoPivot, BcrSolve::Lu, "own blocked LU without pivoting, triangular solves"},
+                                  // The factorization's many-column solves by our kernel on every level, on none.
+                                  {BcrLu::OwnNoPivot, BcrSolve::LuKernel, "own LU, our kernels on every level",
+                                   gpu::BcrWide::Always},
+                                  {BcrLu::OwnNoPivot, BcrSolve::LuKernel, "own LU, cuBLAS's trsm on every level",
+                                   gpu::BcrWide::Never}};
 void configure(DeviceBcr& bcr, const BcrConfig& c) {
   bcr.set_lu(c.lu);
   bcr.set_solve(c.solve);
+  bcr.set_wide(c.wide);
 }
 using gpu::DeviceBuffer;
 using testing::SbtRng;
