@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "batched_solve_buffers.hpp"
 #include "gpu/device_info.hpp"
 #include "gpu/linalg/batched_lu_solve.hpp"
 #include "gpu/util/device_buffer.hpp"
@@ -71,24 +72,12 @@ void expect_matches_eigen(int n, int m, int extra_ld, int batch, bool pivoted, u
     rhs.push_back(bj);
     b.insert(b.end(), bj.data(), bj.data() + bj.size());
   }
-  DeviceBuffer<double> d_factors, d_b;
+  testing::BatchedSolveBuffers d(packed, b, n, m, ldb, batch);
   DeviceBuffer<int> d_piv;
-  d_factors.upload(packed.data(), packed.size());
-  d_b.upload(b.data(), b.size());
   d_piv.upload(pivots.data(), pivots.size());
-  std::vector<const double*> fptr;
-  std::vector<double*> bptr;
-  for (int j = 0; j < batch; ++j) {
-    fptr.push_back(d_factors.data() + static_cast<std::size_t>(j) * n * n);
-    bptr.push_back(d_b.data() + static_cast<std::size_t>(j) * ldb * m);
-  }
-  DeviceBuffer<const double*> d_fptr;
-  DeviceBuffer<double*> d_bptr;
-  d_fptr.upload(fptr.data(), fptr.size());
-  d_bptr.upload(bptr.data(), bptr.size());
-  gpu::batched_lu_solve(d_fptr.data(), pivoted ? d_piv.data() : nullptr, d_bptr.data(), n, m, ldb, batch, nullptr);
-  std::vector<double> x(b.size());
-  d_b.download(x.data(), x.size());
+  gpu::batched_lu_solve(d.factor_ptrs.data(), pivoted ? d_piv.data() : nullptr, d.rhs_ptrs.data(), n, m, ldb, batch,
+                        nullptr);
+  const std::vector<double> x = d.solutions();
   for (int j = 0; j < batch; ++j) {
     const Eigen::Map<const MatrixXd> xj(x.data() + static_cast<std::size_t>(j) * ldb * m, ldb, m);
     const MatrixXd want = reference(factors[j], rhs[j].topRows(n));

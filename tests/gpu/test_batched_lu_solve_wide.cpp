@@ -10,15 +10,14 @@
 #include <string>
 #include <vector>
 
+#include "batched_solve_buffers.hpp"
 #include "gpu/linalg/batched_lu_solve_wide.hpp"
-#include "gpu/util/device_buffer.hpp"
 #include "skip_without_gpu.hpp"
 
 namespace trajopt {
 namespace {
 
 using Eigen::MatrixXd;
-using gpu::DeviceBuffer;
 
 // L below the diagonal (unit diagonal implied), U on and above it: off-diagonal entries at most
 // 0.5 / n in magnitude, U's diagonal 1 .. 2 with both signs, so that both are well conditioned.
@@ -47,22 +46,9 @@ void expect_matches_eigen(int n, int m, int extra_ld, int batch, unsigned seed) 
     rhs.push_back(MatrixXd::NullaryExpr(ldb, m, [&] { return u(gen); }));
     b.insert(b.end(), rhs.back().data(), rhs.back().data() + rhs.back().size());
   }
-  DeviceBuffer<double> d_factors, d_b;
-  d_factors.upload(packed.data(), packed.size());
-  d_b.upload(b.data(), b.size());
-  std::vector<const double*> fptr;
-  std::vector<double*> bptr;
-  for (int j = 0; j < batch; ++j) {
-    fptr.push_back(d_factors.data() + static_cast<std::size_t>(j) * n * n);
-    bptr.push_back(d_b.data() + static_cast<std::size_t>(j) * ldb * m);
-  }
-  DeviceBuffer<const double*> d_fptr;
-  DeviceBuffer<double*> d_bptr;
-  d_fptr.upload(fptr.data(), fptr.size());
-  d_bptr.upload(bptr.data(), bptr.size());
-  gpu::batched_lu_solve_wide(d_fptr.data(), d_bptr.data(), n, m, ldb, batch, nullptr);
-  std::vector<double> x(b.size());
-  d_b.download(x.data(), x.size());
+  testing::BatchedSolveBuffers d(packed, b, n, m, ldb, batch);
+  gpu::batched_lu_solve_wide(d.factor_ptrs.data(), d.rhs_ptrs.data(), n, m, ldb, batch, nullptr);
+  const std::vector<double> x = d.solutions();
   for (int j = 0; j < batch; ++j) {
     const Eigen::Map<const MatrixXd> xj(x.data() + static_cast<std::size_t>(j) * ldb * m, ldb, m);
     MatrixXd want = rhs[j].topRows(n);
