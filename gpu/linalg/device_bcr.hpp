@@ -91,12 +91,13 @@ class DeviceBcr {
   [[nodiscard]] BcrLu lu() const;
   void set_solve(BcrSolve solve);
   [[nodiscard]] BcrSolve solve_mode() const;
+  // Where the many-column solves use our kernel (BcrWide; default Auto): from the next factorize or solve on.
+  void set_wide(BcrWide wide);
+  [[nodiscard]] BcrWide wide() const;
   // Solves on a stream of the caller's (not the legacy default stream) capture their level loop into a CUDA graph
   // at the first solve of a shape and m and replay it afterwards: one launch instead of eight a level (default:
   // kDefaultBcrGraphs); off runs the same launches directly (the results are the same bits). Where capture
   // fails, graphs turn off (graphs() false) and graph_failure() says why; that solve and later ones run directly.
-  void set_wide(BcrWide wide);
-  [[nodiscard]] BcrWide wide() const;
   void set_graphs(bool on);
   [[nodiscard]] bool graphs() const;
   [[nodiscard]] std::string graph_failure() const;
