@@ -8,7 +8,7 @@
 //   update     A22 -= L21 U12 in global memory (the L2 holds it), each warp a 64 x 16 tile (rows
 //              lane and lane + 32, 16 columns a lane), its A22 entries loaded before the products
 // Shared memory: P[k * n + r] = the panel's column k (rows p ..), U[k * ldu + j] = U12 row-major.
-// Why this shape (docs/performance.md, "Own LU kernel"): Nsight Compute's source view of the
+// Why this shape (docs/performance.md, "fourth round"): Nsight Compute's source view of the
 // first version (2026-12-22, H100) had the block's warps waiting at barriers while one warp
 // factorized the diagonal block, and the loads' address arithmetic outnumbering the products.
 #include <cuda_runtime.h>

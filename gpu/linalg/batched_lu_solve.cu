@@ -9,9 +9,10 @@
 //             columns, all 32 of a row issued together
 // two barriers a panel. Warp 0 loads the next panel's rows before its share of the update, and
 // for n <= 192 (one row a thread) every thread loads its part of the next panel's update right
-// after the current one: the loads fly during the next triangle and barrier, and the update
-// waits for no memory (Nsight Compute, 2026-12-22: the update's loads were 40% of the kernel's
-// time). The factor is read once from global memory (n^2 doubles a column).
+// after the current one, so that the loads fly during the next triangle. Measured (H100,
+// 2026-12-22, docs/performance.md "fourth round"): issuing a row's 32 loads together took a
+// launch from 83 to 34.5 us, the early loads to 33.8; what bounds it now is the triangle (the
+// other warps wait at the barrier). The factor is read once from global memory (n^2 doubles a column).
 #include <cuda_runtime.h>
 
 #include <cstddef>
@@ -83,12 +84,14 @@ __device__ void subtract_panel(const Factor& F, const double* x, int p, int nb, 
   subtract_row(a, x, p, nb, xr);
 }
 
-// kOwnRows: n <= kOwnRowsMax = blockDim.x, one row a thread (a separate instantiation, so that
-// the general case does not pay the prefetch's registers), two blocks an SM (up to 170 registers).
+// kOwnRows: n <= kOwnRowsMax and at least n threads, one row a thread (a separate instantiation,
+// so that the general case does not pay the early loads' registers), two blocks an SM (up to 170
+// registers a thread).
 constexpr int kOwnRowsMax = 192;
 template <bool kOwnRows>
-__global__ void __launch_bounds__(kOwnRows ? kOwnRowsMax : 256, kOwnRows ? 2 : 1) batched_lu_solve_kernel(const double* const* __restrict__ factors, const int* __restrict__ pivots,
-                                        double* const* __restrict__ rhs, int n, int ldb) {
+__global__ void __launch_bounds__(kOwnRows ? kOwnRowsMax : 256, kOwnRows ? 2 : 1)
+    batched_lu_solve_kernel(const double* const* __restrict__ factors, const int* __restrict__ pivots,
+                            double* const* __restrict__ rhs, int n, int ldb) {
   extern __shared__ double x[];  // n doubles: this block's column
   const Factor F{factors[blockIdx.x], n};
   double* b = rhs[blockIdx.x] + static_cast<std::size_t>(blockIdx.y) * ldb;
@@ -96,8 +99,8 @@ __global__ void __launch_bounds__(kOwnRows ? kOwnRowsMax : 256, kOwnRows ? 2 : 1
   double row[kPanel];  // warp 0: lane's row of the current panel
   double pivot_inv = 1.0;
   if (warp == 0) load_lower_row(F, 0, lane, row);
-  // Up to one row a thread (n <= blockDim.x): thread tid updates row tid and loads its part of the
-  // next panel right after the current one, so that the loads fly during the next triangle.
+  // kOwnRows: thread tid updates row tid and loads its part of the next panel's update right after
+  // the current one.
   const int last = ((n - 1) / kPanel) * kPanel;  // the last panel, the backward sweep's first
   double a[kPanel];
   if (kOwnRows && tid >= min(kPanel, n) && tid < n) load_panel_row(F, 0, min(kPanel, n), tid, a);
