@@ -1,8 +1,9 @@
 #pragma once
 // Solves with a batch of unpivoted LU factors for many right-hand-side columns, one thread block
 // per (block, tile of 32 columns): DeviceBcr's factorization-time solves A_d^{-1} [L | L^T]
-// (2B columns) with BcrSolve::LuKernel, which cuBLAS's batched trsm did at about 0.28 ms a
-// level whatever the batch (H100, 2026-12-22, docs/performance.md "fourth round"). The factors
+// (2B columns) with BcrSolve::LuKernel on the levels with few blocks (BcrWide::Auto), where
+// cuBLAS's batched trsm takes about 0.28 ms a level whatever the batch; on the levels with many
+// it loses to cuBLAS (H100, 2026-12-22, docs/performance.md "fourth round"). The factors
 // are what getrf without pivots writes (L unit lower and U in place, column-major, leading
 // dimension n). Per tile, the right-hand sides live in shared memory; per 32-row panel of the
 // factor, its columns are staged in shared memory, one warp solves the panel's triangle (a lane
