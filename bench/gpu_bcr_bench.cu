@@ -33,7 +33,9 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <initializer_list>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "bench/cpu_reference.hpp"
@@ -199,9 +201,28 @@ void breakdown(const DeviceBuffer<double>& dA, long D, long B, int reps) {
   cublasDestroy(h);
 }
 
+// *out = the value named `v` among `names`; false (with a message naming the flag and its choices) if none is.
+template <class E>
+bool parse_choice(const char* flag, const std::string& v, std::initializer_list<std::pair<const char*, E>> names,
+                  E* out) {
+  std::string list;
+  for (const auto& [name, value] : names) {
+    if (v == name) {
+      *out = value;
+      return true;
+    }
+    list += (list.empty() ? "" : ", ") + std::string(name);
+  }
+  std::fprintf(stderr, "gpu_bcr_bench: %s takes one of %s, got '%s'\n", flag, list.c_str(), v.c_str());
+  return false;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  using trajopt::gpu::BcrLu;
+  using trajopt::gpu::BcrSolve;
+  using trajopt::gpu::BcrWide;
   int reps = 5;
   bool cpu = false, split = false;
   trajopt::gpu::BcrLu lu = trajopt::gpu::kDefaultBcrLu;
@@ -216,33 +237,20 @@ int main(int argc, char** argv) {
     } else if (arg == "--cpu") {
       cpu = true;
     } else if (arg == "--lu" && a + 1 < argc) {
-      const std::string v = argv[++a];
-      if (v != "own" && v != "cublas" && v != "nopivot" && v != "own-nopivot") {
-        std::fprintf(stderr, "gpu_bcr_bench: --lu takes own, cublas, nopivot or own-nopivot, got '%s'\n", v.c_str());
+      if (!parse_choice("--lu", argv[++a],
+                        {{"own", BcrLu::Own}, {"cublas", BcrLu::Cublas}, {"nopivot", BcrLu::CublasNoPivot},
+                         {"own-nopivot", BcrLu::OwnNoPivot}},
+                        &lu))
         return 2;
-      }
-      lu = v == "own"           ? trajopt::gpu::BcrLu::Own
-           : v == "nopivot"     ? trajopt::gpu::BcrLu::CublasNoPivot
-           : v == "own-nopivot" ? trajopt::gpu::BcrLu::OwnNoPivot
-                                : trajopt::gpu::BcrLu::Cublas;
     } else if (arg == "--solve" && a + 1 < argc) {
-      const std::string v = argv[++a];
-      if (v != "inverse" && v != "lu" && v != "kernel") {
-        std::fprintf(stderr, "gpu_bcr_bench: --solve takes inverse, lu or kernel, got '%s'\n", v.c_str());
+      if (!parse_choice("--solve", argv[++a],
+                        {{"inverse", BcrSolve::Inverse}, {"lu", BcrSolve::Lu}, {"kernel", BcrSolve::LuKernel}},
+                        &solve_mode))
         return 2;
-      }
-      solve_mode = v == "inverse"  ? trajopt::gpu::BcrSolve::Inverse
-                   : v == "kernel" ? trajopt::gpu::BcrSolve::LuKernel
-                                   : trajopt::gpu::BcrSolve::Lu;
     } else if (arg == "--wide" && a + 1 < argc) {
-      const std::string v = argv[++a];
-      if (v != "auto" && v != "always" && v != "never") {
-        std::fprintf(stderr, "gpu_bcr_bench: --wide takes auto, always or never, got '%s'\n", v.c_str());
+      if (!parse_choice("--wide", argv[++a],
+                        {{"auto", BcrWide::Auto}, {"always", BcrWide::Always}, {"never", BcrWide::Never}}, &wide))
         return 2;
-      }
-      wide = v == "always" ? trajopt::gpu::BcrWide::Always
-             : v == "never" ? trajopt::gpu::BcrWide::Never
-                            : trajopt::gpu::BcrWide::Auto;
     } else if (arg == "--profile") {
       profile = true;
     } else if (arg == "--breakdown") {
