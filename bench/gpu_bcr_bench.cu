@@ -2,15 +2,16 @@
 // KKT-shaped SBT systems, with cudaEvents after a warm-up, and prints the factorization's FLOP count and rate.
 // Not a test: nothing here passes or fails (the residual is printed as a sanity check).
 //
-//   gpu_bcr_bench [--reps N] [--cpu] [--breakdown] [--lu own|cublas|nopivot|own-nopivot] [--solve inverse|lu|kernel] [--wide auto|always|never] [--profile] [D:B ...]
+//   gpu_bcr_bench [--reps N] [--cpu] [--breakdown] [--lu own|cublas|nopivot|own-nopivot] [--solve inverse|lu|kernel|couplings] [--wide auto|always|never] [--profile] [D:B ...]
 //     --reps N      timed repetitions per size (default 5; the mean is printed)
 //     --cpu         also time the CPU BlockCyclicReduction (all OpenMP threads) on the same matrix
 //     --breakdown   also time the top level's cuBLAS batched primitives alone (getrf, getrs with 2B columns,
 //                   one strided-batched gemm), to show where a level's time goes
 //     --lu          which LU factors the blocks: own, cublas, nopivot (cuBLAS without pivoting) or own-nopivot
 //                   (our blocked one without pivoting); default: the library's
-//     --solve       how the factors are applied: explicit inverses, getrs, or our batched
-//                   triangular-solve kernel (default: the library's)
+//     --solve       how the factors are applied: explicit inverses, getrs, our batched
+//                   triangular-solve kernel, or that kernel once a solve with the kept coupling
+//                   products for the rest (couplings); default: the library's
 //     --wide        where the factorization's many-column solves use our kernel (DeviceBcr::set_wide;
 //                   default auto)
 //     --profile     also print the factorization's GPU time by phase (LU, getrs, Schur GEMMs, the rest),
@@ -244,7 +245,8 @@ int main(int argc, char** argv) {
         return 2;
     } else if (arg == "--solve" && a + 1 < argc) {
       if (!parse_choice("--solve", argv[++a],
-                        {{"inverse", BcrSolve::Inverse}, {"lu", BcrSolve::Lu}, {"kernel", BcrSolve::LuKernel}},
+                        {{"inverse", BcrSolve::Inverse}, {"lu", BcrSolve::Lu}, {"kernel", BcrSolve::LuKernel},
+                         {"couplings", BcrSolve::Couplings}},
                         &solve_mode))
         return 2;
     } else if (arg == "--wide" && a + 1 < argc) {
@@ -258,7 +260,7 @@ int main(int argc, char** argv) {
     } else if (arg.find(':') != std::string::npos) {
       sizes.push_back({std::atol(arg.c_str()), std::atol(arg.c_str() + arg.find(':') + 1)});
     } else {
-      std::fprintf(stderr, "gpu_bcr_bench: unknown argument '%s' (usage: [--reps N] [--cpu] [--breakdown] [--lu own|cublas|nopivot|own-nopivot] [--solve inverse|lu|kernel] [--wide auto|always|never] [--profile] [D:B ...])\n",
+      std::fprintf(stderr, "gpu_bcr_bench: unknown argument '%s' (usage: [--reps N] [--cpu] [--breakdown] [--lu own|cublas|nopivot|own-nopivot] [--solve inverse|lu|kernel|couplings] [--wide auto|always|never] [--profile] [D:B ...])\n",
                    arg.c_str());
       return 2;
     }
@@ -270,7 +272,10 @@ int main(int argc, char** argv) {
     TRAJOPT_CUDA_CHECK(cudaGetDeviceProperties(&prop, 0));
     std::printf("device: %s, %d SMs; %d timed repetitions after one warm-up; 1 right-hand side; %s LU; %s solves\n",
                 prop.name, prop.multiProcessorCount, reps, lu == trajopt::gpu::BcrLu::Own ? "own" : lu == trajopt::gpu::BcrLu::Cublas ? "cuBLAS" : lu == trajopt::gpu::BcrLu::OwnNoPivot ? "own blocked unpivoted" : "cuBLAS unpivoted",
-                solve_mode == trajopt::gpu::BcrSolve::Inverse ? "inverse" : solve_mode == trajopt::gpu::BcrSolve::LuKernel ? "own kernel" : "getrs");
+                solve_mode == trajopt::gpu::BcrSolve::Inverse    ? "inverse"
+                : solve_mode == trajopt::gpu::BcrSolve::LuKernel ? "own kernel"
+                : solve_mode == trajopt::gpu::BcrSolve::Couplings ? "coupling-product"
+                                                                 : "getrs");
     std::printf("%6s %5s %7s %12s %11s %9s %10s %10s %11s %9s\n", "D", "B", "levels", "factor GFLOP",
                 "factor ms", "GFLOP/s", "solve ms", "resid", "device MiB", cpu ? "cpu ms" : "");
     Rng rng{42};

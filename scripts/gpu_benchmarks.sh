@@ -126,7 +126,7 @@ fi
 
 if has bcr-modes; then
 say "device BCR modes: solve by explicit inverses, getrs or our kernel, pivoted or unpivoted LU"
-# BCR_MODES: "SOLVE:LU ..." pairs (SOLVE inverse, lu or kernel; LU cublas, own, nopivot or own-nopivot).
+# BCR_MODES: "SOLVE:LU ..." pairs (SOLVE inverse, lu, kernel or couplings; LU cublas, own, nopivot or own-nopivot).
 for cfg in ${BCR_MODES:-inverse:cublas lu:cublas inverse:nopivot lu:nopivot kernel:nopivot kernel:cublas}; do
   solve=${cfg%%:*} lu=${cfg##*:}
   timeout 60 "$BIN/gpu_bcr_bench" --solve "$solve" --lu "$lu" --profile --reps 3 126:120 126:188 1001:188 2>&1 |

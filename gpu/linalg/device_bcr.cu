@@ -23,6 +23,11 @@
 //   backward x_{2i} = x'_i;  x_{2j+1} = A_{2j+1}^{-1} (r_{2j+1} - L_{2j} x'_j - L_{2j+1}^T x'_{j+1})
 // where A^{-1} r is a strided-batched GEMM with the stored inverses (BcrSolve::Inverse), getrs on the
 // LU factors (BcrSolve::Lu), or our batched triangular-solve kernel on them (BcrSolve::LuKernel).
+// With BcrSolve::Couplings every level keeps its W_j = [F_{2j} | G_{2j+2}], and since the diagonal blocks
+// are symmetric, L_{2i-1} A_{2i-1}^{-1} = G_{2i}^T and L_{2i}^T A_{2i+1}^{-1} = F_{2i}^T:
+//   forward  r'_i = r_{2i} - G_{2i}^T r_{2i-1} - F_{2i}^T r_{2i+1}      (products only)
+//   solves   y = A_{2j+1}^{-1} r_{2j+1} in place, for every level's odd blocks and the last block at once
+//   backward x_{2i} = x'_i;  x_{2j+1} = y_j - F_{2j} x'_j - G_{2j+2} x'_{j+1}   (products only)
 #include <cublas_v2.h>
 #include <cuda_runtime.h>
 
@@ -34,6 +39,7 @@
 #include <vector>
 
 #include "gpu/linalg/batched_lu.hpp"
+#include "gpu/linalg/bcr_coupling_products.hpp"
 #include "gpu/linalg/batched_lu_nopivot.hpp"
 #include "gpu/linalg/batched_lu_solve.hpp"
 #include "gpu/linalg/batched_lu_solve_wide.hpp"
@@ -214,7 +220,7 @@ struct DeviceBcr::Impl {
   BcrSolve solve = kDefaultBcrSolve;
   BcrWide wide = BcrWide::Auto;
   long D = 0, B = 0;
-  bool shaped_inverse = false;      // the solve mode the workspace was shaped for
+  int shaped_layout = -1;           // layout() the workspace was shaped for
 
   // Shape (host): blocks per level, offsets into the device buffers.
   std::vector<long> dk;             // D_k
@@ -223,17 +229,20 @@ struct DeviceBcr::Impl {
   std::vector<std::size_t> piv_off; // start of level k's pivots in `piv`
   std::vector<std::size_t> fac_off; // start of level k's factor pointers in `ptrs`
   std::vector<std::size_t> inv_ptr_off;  // start of level k's inverse pointers in `ptrs` (BcrSolve::Inverse)
-  std::size_t w_ptr_off = 0;        // start of the W_j pointers in `ptrs`
+  std::vector<std::size_t> w_off;   // start of level k's W_j in `W` (0 for every level unless Couplings)
+  std::vector<std::size_t> w_ptr_off;  // start of level k's W_j pointers in `ptrs`
   long n_odd0 = 0;                  // odd blocks of level 0 (the largest batch), at least 1
 
   DeviceBuffer<double> mats;        // M_0 .. M_last, each (2 D_k - 1) B^2; odd diagonal blocks hold their LU
   DeviceBuffer<double> inv;         // per level, the inverses of its factorized blocks (BcrSolve::Inverse)
-  DeviceBuffer<double> W;           // n_odd0 x (B x 2B) right-hand sides / solutions of the reduction
+  DeviceBuffer<double> W;           // B x 2B right-hand sides / solutions of the reduction: n_odd0 of them, reused
+                                    // by every level, or with Couplings every level's n_odd, kept
   DeviceBuffer<double> S;           // n_odd0 x (B x 2B): [L | L^T] for the GEMM with the inverses (BcrSolve::Inverse)
   DeviceBuffer<int> piv;            // pivots of every factorized block
   DeviceBuffer<int> info;           // getrf's info array (unused: check_factors_kernel decides)
   DeviceBuffer<u64> status;         // failure_key of the first bad pivot, or kNoFailure
-  DeviceBuffer<double*> ptrs;       // factor pointers per level, then W pointers, then inverse pointers per level
+  DeviceBuffer<double*> ptrs;       // factor pointers per level, then W pointers per level, then inverse pointers
+                                    // per level
 
   // Right-hand-side workspaces, sized for m_cap columns: r_k (D_k B x m, ld D_k B) and y (n_odd0 B x m).
   long m_cap = 0;
@@ -258,6 +267,7 @@ struct DeviceBcr::Impl {
   }
   void run_solve(int mi, cudaStream_t stream);
   void solve_levels(int mi, cudaStream_t stream);
+  void solve_levels_with_couplings(int mi, cudaStream_t stream);
 
   // cuBLAS's workspace is ours, graphs or not: a captured cuBLAS call must not allocate (cuBLAS documentation,
   // "CUDA Graphs Support"), and cublasSetStream resets the handle to its default pool. Direct solves use the
@@ -315,6 +325,10 @@ struct DeviceBcr::Impl {
   }
 
   [[nodiscard]] bool unpivoted() const { return lu == BcrLu::CublasNoPivot || lu == BcrLu::OwnNoPivot; }
+  // Whether the few-column solves (and, unpivoted, the many-column ones where it wins) use our kernels.
+  [[nodiscard]] bool kernel_solves() const { return solve == BcrSolve::LuKernel || solve == BcrSolve::Couplings; }
+  // What the workspace's shape depends on besides (D, B): 0 plain, 1 inverses and S, 2 W kept per level.
+  [[nodiscard]] int layout() const { return solve == BcrSolve::Inverse ? 1 : solve == BcrSolve::Couplings ? 2 : 0; }
 
   // LU of `batch` blocks of size Bi behind the device pointers `fac`, pivots into `piv` (unless unpivoted).
   void getrf(double* const* fac, int Bi, int* piv, int batch, cudaStream_t stream) {
@@ -332,7 +346,7 @@ struct DeviceBcr::Impl {
   // The solves' A^{-1} X: our kernel where the mode and the shape allow it (BcrSolve::LuKernel), else getrs.
   void solve_blocks(double* const* fac, const int* p, double* const* rhs, int Bi, int m, int ldb, int batch,
                     cudaStream_t stream) {
-    if (solve == BcrSolve::LuKernel && m <= kLuSolveMaxColumns && Bi <= kLuSolveMaxBlock) {
+    if (kernel_solves() && m <= kLuSolveMaxColumns && Bi <= kLuSolveMaxBlock) {
       batched_lu_solve(fac, unpivoted() ? nullptr : p, rhs, Bi, m, ldb, batch, stream);
       return;
     }
@@ -341,7 +355,7 @@ struct DeviceBcr::Impl {
 
   // A^{-1} X for `batch` factorized blocks behind `fac` and right-hand sides behind `rhs` (m columns, ld ldb).
   void getrs(double* const* fac, const int* p, double* const* rhs, int Bi, int m, int ldb, int batch) {
-    if (unpivoted() && solve == BcrSolve::LuKernel && Bi <= kLuSolveWideMaxBlock && wide_kernel_wins(batch, m)) {
+    if (unpivoted() && kernel_solves() && Bi <= kLuSolveWideMaxBlock && wide_kernel_wins(batch, m)) {
       cudaStream_t stream = nullptr;
       TRAJOPT_CUBLAS_CHECK(cublasGetStream(handle, &stream));  // the caller's: bind_stream set it
       batched_lu_solve_wide(fac, rhs, Bi, m, ldb, batch, stream);
@@ -367,6 +381,7 @@ struct DeviceBcr::Impl {
   [[nodiscard]] std::size_t bb() const { return static_cast<std::size_t>(B) * B; }
   [[nodiscard]] double* mat(int k) { return mats.data() + mat_off[k]; }
   [[nodiscard]] double* inverses(int k) { return inv.data() + inv_off[k]; }
+  [[nodiscard]] double* w_level(int k) { return W.data() + w_off[k]; }
   [[nodiscard]] double* rhs_of(int k) { return rhs.data() + rhs_off[k]; }
   [[nodiscard]] long ld_rhs(int k) const { return dk[k] * B; }
   [[nodiscard]] long ld_y() const { return n_odd0 * B; }
@@ -394,10 +409,11 @@ struct DeviceBcr::Impl {
   // Allocates the levels for (D, B) and the solve mode; nothing when they are unchanged.
   void shape(long num_blocks, long block_size) {
     const bool inverse = solve == BcrSolve::Inverse;
-    if (num_blocks == D && block_size == B && inverse == shaped_inverse && !dk.empty()) return;
+    const bool keep_w = solve == BcrSolve::Couplings;
+    if (num_blocks == D && block_size == B && layout() == shaped_layout && !dk.empty()) return;
     D = num_blocks;
     B = block_size;
-    shaped_inverse = inverse;
+    shaped_layout = layout();
     ++generation;
     dk.assign(1, D);
     while (dk.back() > 1) dk.push_back((dk.back() + 1) / 2);
@@ -408,7 +424,9 @@ struct DeviceBcr::Impl {
     inv_ptr_off.resize(dk.size());
     piv_off.resize(dk.size());
     fac_off.resize(dk.size());
-    std::size_t m_total = 0, i_total = 0, p_total = 0, f_total = 0;
+    w_off.assign(dk.size(), 0);
+    w_ptr_off.resize(dk.size());
+    std::size_t m_total = 0, i_total = 0, p_total = 0, f_total = 0, w_total = 0, w_count = 0;
     for (int k = 0; k <= L; ++k) {
       mat_off[k] = m_total;
       inv_off[k] = i_total;
@@ -419,17 +437,26 @@ struct DeviceBcr::Impl {
       p_total += static_cast<std::size_t>(n_factors(k) * B);
       f_total += static_cast<std::size_t>(n_factors(k));
     }
-    w_ptr_off = f_total;
-    for (int k = 0; k <= L; ++k) inv_ptr_off[k] = w_ptr_off + static_cast<std::size_t>(n_odd0) + (inverse ? fac_off[k] : 0);
+    for (int k = 0; k < L; ++k) {  // the last level has no W
+      w_ptr_off[k] = f_total + w_count;
+      w_count += static_cast<std::size_t>(dk[k] / 2);
+      if (keep_w) {
+        w_off[k] = w_total;
+        w_total += static_cast<std::size_t>(dk[k] / 2) * 2 * bb();
+      }
+    }
+    if (!keep_w) w_total = static_cast<std::size_t>(n_odd0) * 2 * bb();
+    w_ptr_off[L] = f_total + w_count;
+    for (int k = 0; k <= L; ++k) inv_ptr_off[k] = f_total + w_count + (inverse ? fac_off[k] : 0);
     mats.resize(m_total);
     inv.resize(i_total);
-    W.resize(static_cast<std::size_t>(n_odd0) * 2 * bb());
+    W.resize(w_total);
     S.resize(inverse ? static_cast<std::size_t>(n_odd0) * 2 * bb() : 0);
     piv.resize(p_total);
     info.resize(static_cast<std::size_t>(n_odd0));
     status.resize(1);
 
-    std::vector<double*> host(w_ptr_off + static_cast<std::size_t>(n_odd0) + (inverse ? f_total : 0));
+    std::vector<double*> host(f_total + w_count + (inverse ? f_total : 0));
     for (int k = 0; k <= L; ++k) {
       for (long j = 0; j < n_factors(k); ++j) {
         const long block = k == L ? 0 : 2 * j + 1;
@@ -437,7 +464,8 @@ struct DeviceBcr::Impl {
         if (inverse) host[inv_ptr_off[k] + j] = inverses(k) + static_cast<std::size_t>(j) * bb();
       }
     }
-    for (long j = 0; j < n_odd0; ++j) host[w_ptr_off + j] = W.data() + static_cast<std::size_t>(j) * 2 * bb();
+    for (int k = 0; k < L; ++k)
+      for (long j = 0; j < dk[k] / 2; ++j) host[w_ptr_off[k] + j] = w_level(k) + static_cast<std::size_t>(j) * 2 * bb();
     ptrs.upload(host.data(), host.size());
     m_cap = 0;  // right-hand-side workspaces follow the shape
   }
@@ -562,7 +590,6 @@ void DeviceBcr::factorize(const double* A, long D, long B, void* stream_ptr) {
   TRAJOPT_CUDA_CHECK(cudaMemcpyAsync(s.mat(0), A, static_cast<std::size_t>(2 * D - 1) * BB * sizeof(double),
                                      cudaMemcpyDeviceToDevice, stream));
   TRAJOPT_CUDA_CHECK(cudaMemsetAsync(s.status.data(), 0xFF, sizeof(u64), stream));
-  double* const* W_ptrs = s.ptrs.data() + s.w_ptr_off;
   const double one = 1.0, minus_one = -1.0, zero = 0.0;
 
   for (int k = 0; k < L; ++k) {
@@ -574,9 +601,11 @@ void DeviceBcr::factorize(const double* A, long D, long B, void* stream_ptr) {
     double* Mn = s.mat(k + 1);
     double* const* fac = s.ptrs.data() + s.fac_off[k];
     int* piv = s.piv.data() + s.piv_off[k];
+    double* Wk = s.w_level(k);
+    double* const* W_ptrs = s.ptrs.data() + s.w_ptr_off[k];
 
     prep_level_kernel<<<dim3(n_odd + n_even, tiles * tiles), dim3(kTile, 8), 0, stream>>>(
-        Mk, Mn, inverse ? s.S.data() : s.W.data(), inverse ? s.inverses(k) : nullptr, dk, Bi, n_odd, tiles);
+        Mk, Mn, inverse ? s.S.data() : Wk, inverse ? s.inverses(k) : nullptr, dk, Bi, n_odd, tiles);
     TRAJOPT_CUDA_CHECK_LAUNCH();
     s.mark(Impl::kOther, stream);
     s.getrf(fac, Bi, piv, n_odd, stream);
@@ -587,12 +616,12 @@ void DeviceBcr::factorize(const double* A, long D, long B, void* stream_ptr) {
     if (inverse) {  // X_j = A_{2j+1}^{-1} (kept for the solves), then W_j = X_j S_j
       s.getrs(fac, piv, s.ptrs.data() + s.inv_ptr_off[k], Bi, Bi, Bi, n_odd);
       s.mark(Impl::kGetrs, stream);
-      s.apply_inverses(s.inverses(k), s.S.data(), Bi, sW, s.W.data(), Bi, sW, 2 * Bi, n_odd);
+      s.apply_inverses(s.inverses(k), s.S.data(), Bi, sW, Wk, Bi, sW, 2 * Bi, n_odd);
     } else {
       s.getrs(fac, piv, W_ptrs, Bi, 2 * Bi, Bi, n_odd);
     }
     s.mark(Impl::kGetrs, stream);
-    const double* Wd = s.W.data();
+    const double* Wd = Wk;
     // A'_i -= L_{2i-1} G_{2i},  i = 1 .. n_even-1   (G_{2i} = second part of W_{i-1})
     if (n_even > 1) {
       TRAJOPT_CUBLAS_CHECK(cublasDgemmStridedBatched(
@@ -699,6 +728,10 @@ void DeviceBcr::Impl::run_solve(int mi, cudaStream_t stream) {
 }
 
 void DeviceBcr::Impl::solve_levels(int mi, cudaStream_t stream) {
+  if (solve == BcrSolve::Couplings) {
+    solve_levels_with_couplings(mi, stream);
+    return;
+  }
   Impl& s = *this;
   const int Bi = static_cast<int>(s.B);
   const std::size_t BB = s.bb();
@@ -771,6 +804,36 @@ void DeviceBcr::Impl::solve_levels(int mi, cudaStream_t stream) {
     }
     merge_kernel<<<n_even + (inverse ? n_odd : 0), kThreads, 0, stream>>>(r, xn, y, Bi, mi, n_even, ldr, ldn, ldy);
     TRAJOPT_CUDA_CHECK_LAUNCH();
+  }
+}
+
+// BcrSolve::Couplings (the file's head: the formulas). One launch a level forward and one backward
+// (gpu/linalg/bcr_coupling_products.hpp), plus the triangular solves: one launch for every level when m = 1 (the
+// kernel's column stride is then unused, so the levels' different leading dimensions do not matter), one a level
+// otherwise. The forward pass only reads the odd blocks of r_k, so their solves may wait for its end and
+// overwrite them in place.
+void DeviceBcr::Impl::solve_levels_with_couplings(int mi, cudaStream_t stream) {
+  Impl& s = *this;
+  const int Bi = static_cast<int>(s.B);
+  const int L = s.last();
+  for (int k = 0; k < L; ++k) {
+    bcr_reduce_rhs(s.w_level(k), s.rhs_of(k), s.rhs_of(k + 1), Bi, mi, static_cast<int>(s.dk[k]), s.ld_rhs(k),
+                   s.ld_rhs(k + 1), stream);
+  }
+  // y = A_{2j+1}^{-1} r_{2j+1} on every level's odd blocks, x = A^{-1} r on the last level's block: the factor,
+  // pivot and right-hand-side pointer arrays hold the levels one after the other.
+  if (mi == 1) {
+    const int all = static_cast<int>(s.fac_off[L] + 1);
+    s.solve_blocks(s.ptrs.data() + s.fac_off[0], s.piv.data(), s.sptrs.data() + s.rptr_off[0], Bi, 1, Bi, all, stream);
+  } else {
+    for (int k = 0; k <= L; ++k) {
+      s.solve_blocks(s.ptrs.data() + s.fac_off[k], s.piv.data() + s.piv_off[k], s.sptrs.data() + s.rptr_off[k], Bi,
+                     mi, static_cast<int>(s.ld_rhs(k)), static_cast<int>(s.n_factors(k)), stream);
+    }
+  }
+  for (int k = L; k-- > 0;) {
+    bcr_back_substitute(s.w_level(k), s.rhs_of(k), s.rhs_of(k + 1), Bi, mi, static_cast<int>(s.dk[k]), s.ld_rhs(k),
+                        s.ld_rhs(k + 1), stream);
   }
 }
 

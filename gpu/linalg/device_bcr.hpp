@@ -34,22 +34,29 @@ enum class BcrLu { Own, Cublas, CublasNoPivot, OwnNoPivot };
 // one launch a level instead of cuBLAS's general trsm or getrs; with unpivoted factors, on the
 // levels with few blocks, the factorization's 2B-column solves go through our many-column kernel
 // (gpu/linalg/batched_lu_solve_wide.hpp) instead of cuBLAS's batched trsm, which wins on the levels
-// with many. The solutions agree to rounding; the solver refines either.
-enum class BcrSolve { Inverse, Lu, LuKernel };
+// with many. Couplings: factorizes as LuKernel, but keeps every level's W_j = A_{2j+1}^{-1} [L_{2j} |
+// L_{2j+1}^T] (the factorization computes them for the Schur update anyway; B x 2B a factorized block
+// more of device memory), so that a solve's reductions and back-substitutions are products with them
+// and the only triangular solves left, A_{2j+1}^{-1} r_{2j+1} of every level, are independent of each
+// other: one launch for all levels (one a level for m > 1) instead of two launches a level, each
+// waiting on the one before. The solutions agree to rounding; the solver refines either.
+enum class BcrSolve { Inverse, Lu, LuKernel, Couplings };
 // Where BcrSolve::LuKernel with unpivoted factors puts the factorization's 2B-column solves: our
 // many-column kernel on the levels whose thread blocks fill the card at most twice, cuBLAS's
 // batched trsm on the others (Auto, the default), ours on every level (Always) or on none (Never,
 // as before 2026-12-22's session 20). Always and Never are for measurements.
 enum class BcrWide { Auto, Always, Never };
 // What a new DeviceBcr (and so the CUDA backend) uses (docs/performance.md, "Device BCR modes
-// measured"): our unpivoted blocked LU applied by our triangular-solve kernel. On an H100
-// (2026-12-22) it took the humanoid's iteration at 1000 frames from 24.9 ms (cuBLAS's unpivoted
-// LU and getrs, the default since 2026-12-21, when that had replaced the pivoted LU's 51.6 ms) to
-// 13.2 ms, its KKT solves' relative residual the same (1.1e-10). Not Inverse: fast, but its solves
-// end at a residual of 5e4 there (the explicit inverses of ill-conditioned blocks), which
-// refinement cannot repair.
+// measured"): our unpivoted blocked LU, its solves with the kept coupling products. On an H100
+// (2026-12-22) our LU with our triangular-solve kernel took the humanoid's iteration at 1000
+// frames from 24.9 ms (cuBLAS's unpivoted LU and getrs, the default since 2026-12-21, when that
+// had replaced the pivoted LU's 51.6 ms) to 13.2 ms, its KKT solves' relative residual the same
+// (1.1e-10), and after session 20's kernel work to 9.25 ms; Couplings (session 21) then took it
+// to 7.7 ms with cuBLAS's GEMMs for the products (a BCR solve of 126 blocks of 188: 0.70 -> 0.32
+// ms), the residual 1.5e-10. Not Inverse: fast, but its solves end at a residual of 5e4 there
+// (the explicit inverses of ill-conditioned blocks), which refinement cannot repair.
 inline constexpr BcrLu kDefaultBcrLu = BcrLu::OwnNoPivot;
-inline constexpr BcrSolve kDefaultBcrSolve = BcrSolve::LuKernel;
+inline constexpr BcrSolve kDefaultBcrSolve = BcrSolve::Couplings;
 // Solve graphs (set_graphs) for a new DeviceBcr: off. On the same H100 they save 2% once the solve
 // is one kernel a level (13.06 against 13.23 to 13.35 ms an iteration); the backend's tests ran
 // with them on once (the same results), not as the default.

@@ -70,14 +70,15 @@ E choice_from_environment(const char* name, E fallback, std::initializer_list<st
   throw std::invalid_argument(std::string(name) + " must be one of " + names + ", got '" + s + "'");
 }
 
-// TRAJOPT_GPU_BCR_SOLVE=lu|kernel|inverse: how the device BCR applies its factors; TRAJOPT_GPU_BCR_LU=
+// TRAJOPT_GPU_BCR_SOLVE=lu|kernel|inverse|couplings: how the device BCR applies its factors; TRAJOPT_GPU_BCR_LU=
 // cublas|own|nopivot|own-nopivot: which LU it uses (gpu/linalg/device_bcr.hpp: the defaults and why);
 // TRAJOPT_GPU_BCR_GRAPH=on|off: whether its solves replay CUDA graphs; TRAJOPT_GPU_BCR_WIDE=auto|always|never:
 // where its factorization's many-column solves use our kernel. For A/B measurements of one binary,
 // not task settings.
 BcrSolve bcr_solve_from_environment() {
   return choice_from_environment("TRAJOPT_GPU_BCR_SOLVE", kDefaultBcrSolve,
-                                 {{"lu", BcrSolve::Lu}, {"kernel", BcrSolve::LuKernel}, {"inverse", BcrSolve::Inverse}});
+                                 {{"lu", BcrSolve::Lu}, {"kernel", BcrSolve::LuKernel}, {"inverse", BcrSolve::Inverse},
+                                  {"couplings", BcrSolve::Couplings}});
 }
 BcrLu bcr_lu_from_environment() {
   return choice_from_environment("TRAJOPT_GPU_BCR_LU", kDefaultBcrLu,
@@ -106,9 +107,10 @@ std::size_t estimated_device_bytes(const TrajectoryProblem& p) {
   const std::size_t kkt = (2 * D) * B * B;
   // Self-collision's per-frame cross maps Psi (36 doubles per link pair).
   const std::size_t self = p.dynamics.self_collision.enabled ? F * p.dynamics.self_link_pairs.size() * 36 : 0;
-  // K, the BCR's copy and its reduced levels (a geometric series: about one more copy), and the
-  // factors and products of one level.
-  return 8 * (F * per_frame + 4 * kkt + self);
+  // K, the BCR's copy and its reduced levels (a geometric series: about one more copy), the
+  // factors and products of one level, and every level's coupling products (BcrSolve::Couplings:
+  // about D of B x 2B, one more K).
+  return 8 * (F * per_frame + 5 * kkt + self);
 }
 
 struct CudaBackend::Impl {

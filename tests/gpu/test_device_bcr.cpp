@@ -50,7 +50,10 @@ constexpr BcrConfig kConfigs[] = {{BcrLu::Cublas, BcrSolve::Inverse, "cuBLAS LU,
                                   {BcrLu::OwnNoPivot, BcrSolve::LuKernel, "own LU, our kernels on every level",
                                    gpu::BcrWide::Always},
                                   {BcrLu::OwnNoPivot, BcrSolve::LuKernel, "own LU, cuBLAS's trsm on every level",
-                                   gpu::BcrWide::Never}};
+                                   gpu::BcrWide::Never},
+                                  // The solves with the kept coupling products, on unpivoted and pivoted factors.
+                                  {BcrLu::OwnNoPivot, BcrSolve::Couplings, "own blocked LU without pivoting, couplings"},
+                                  {BcrLu::Cublas, BcrSolve::Couplings, "cuBLAS LU, couplings"}};
 void configure(DeviceBcr& bcr, const BcrConfig& c) {
   bcr.set_lu(c.lu);
   bcr.set_solve(c.solve);
@@ -207,6 +210,12 @@ TEST(DeviceBcr, SwitchesSolveModesAndProfilesOnRequest) {
   EXPECT_LT((x_inv - x_lu).norm() / x_lu.norm(), 1e-9);
   bcr.set_solve(BcrSolve::Lu);  // back, in the storage already held
   EXPECT_LT(rel_residual(A, device_solve(bcr, A, b), b), 1e-10);
+  DeviceBcr kept;  // a new object: buffers keep their capacity across mode switches
+  kept.set_solve(BcrSolve::Couplings);
+  const MatrixXd x_couplings = device_solve(kept, A, b);
+  EXPECT_GT(kept.device_bytes(), bytes_lu);  // every level's W kept, not one level's
+  EXPECT_LT(rel_residual(A, x_couplings, b), 1e-10);
+  EXPECT_LT((x_couplings - x_lu).norm() / x_lu.norm(), 1e-9);
 }
 
 // The LUs without pivoting (cuBLAS's, BcrLu::CublasNoPivot, and our blocked one, BcrLu::OwnNoPivot) on the systems
@@ -216,9 +225,12 @@ TEST(DeviceBcr, UnpivotedLuSolvesDiagonallyDominantSystems) {
   SbtRng rng(19);
   for (const bool spd : {true, false}) {
     const SbtMatrix A = testing::random_dominant_sbt(33, 10, spd, rng);
-    for (const BcrSolve solve : {BcrSolve::Inverse, BcrSolve::Lu, BcrSolve::LuKernel}) {
+    for (const BcrSolve solve : {BcrSolve::Inverse, BcrSolve::Lu, BcrSolve::LuKernel, BcrSolve::Couplings}) {
       SCOPED_TRACE(std::string(spd ? "SPD" : "indefinite") +
-                   (solve == BcrSolve::Inverse ? ", inverse" : solve == BcrSolve::Lu ? ", getrs" : ", kernel"));
+                   (solve == BcrSolve::Inverse ? ", inverse"
+                    : solve == BcrSolve::Lu    ? ", getrs"
+                    : solve == BcrSolve::LuKernel ? ", kernel"
+                                                  : ", couplings"));
       expect_matches_cpu(A, rng, BcrConfig{BcrLu::CublasNoPivot, solve, "cuBLAS LU without pivoting"});
       expect_matches_cpu(A, rng, BcrConfig{BcrLu::OwnNoPivot, solve, "own blocked LU without pivoting"});
     }

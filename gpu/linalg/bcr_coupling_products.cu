@@ -1,0 +1,140 @@
+// Block products of a BCR solve level (gpu/linalg/bcr_coupling_products.hpp). Both kernels read
+// each coupling block once, along its columns (coalesced), and should be bound by that read: a
+// level of n blocks of 188 moves n x 2 x 283 KB. What bounds a small level is the latency of the
+// loads, so both unroll their loops kUnroll times to keep that many loads in flight: a first
+// version without (H100, 2026-12-22) took 9 to 21 us a launch whatever the level's size, one
+// memory latency after another.
+//   reduce   thread block (even block i, kWarps columns c of the output), one warp a column: two
+//            dot products of a column of G_{2i} or F_{2i} (contiguous) with r_{2i-1} or r_{2i+1},
+//            lanes over rows, a shuffle sum
+//   back     thread block (odd block j, 32 rows): lane = row, warp w takes the columns
+//            c = w, w + kWarps, ... of W_j; the kWarps partial sums meet in shared memory.
+//            Thread blocks past the odd blocks copy x'_i into x_{2i}.
+#include <cuda_runtime.h>
+
+#include <stdexcept>
+#include <string>
+
+#include "gpu/linalg/bcr_coupling_products.hpp"
+#include "gpu/util/cuda_check.hpp"
+
+namespace trajopt::gpu {
+
+namespace {
+
+constexpr int kWarps = 8;
+constexpr int kChunk = 32;  // rows of a back-substitution thread block
+constexpr int kUnroll = 8;  // loads in flight a thread
+
+__device__ double warp_sum(double v) {
+#pragma unroll
+  for (int o = 16; o > 0; o >>= 1) v += __shfl_xor_sync(0xffffffffu, v, o);
+  return v;
+}
+
+// Lane's share of sum_rows a[row] x[row] over rows < B, kUnroll rows of 32 at a time.
+__device__ double lane_dot(const double* __restrict__ a, const double* __restrict__ x, int B, int lane) {
+  double acc = 0.0;
+  for (int base = 0; base < B; base += 32 * kUnroll) {
+#pragma unroll
+    for (int u = 0; u < kUnroll; ++u) {
+      const int row = base + 32 * u + lane;
+      if (row < B) acc += __ldg(a + row) * __ldg(x + row);
+    }
+  }
+  return acc;
+}
+
+__global__ void __launch_bounds__(kWarps * 32) reduce_rhs_kernel(const double* __restrict__ W,
+                                                                 const double* __restrict__ r, double* __restrict__ rn,
+                                                                 int B, int m, int dk, long ldr, long ldn) {
+  const int i = blockIdx.x;
+  const int lane = threadIdx.x & 31;
+  const int c = blockIdx.y * kWarps + (threadIdx.x >> 5);
+  if (c >= B) return;
+  const int n_odd = dk / 2;
+  const long BB = static_cast<long>(B) * B;
+  // Column c of G_{2i} (second half of W_{i-1}, i >= 1) and of F_{2i} (first half of W_i, i < n_odd).
+  const double* g = i >= 1 ? W + (2 * (i - 1) + 1) * BB + static_cast<long>(c) * B : nullptr;
+  const double* f = i < n_odd ? W + 2 * static_cast<long>(i) * BB + static_cast<long>(c) * B : nullptr;
+  for (int q = 0; q < m; ++q) {
+    const double* rq = r + q * ldr;
+    double acc = 0.0;
+    if (g != nullptr) acc += lane_dot(g, rq + static_cast<long>(2 * i - 1) * B, B, lane);  // r_{2i-1}
+    if (f != nullptr) acc += lane_dot(f, rq + static_cast<long>(2 * i + 1) * B, B, lane);  // r_{2i+1}
+    acc = warp_sum(acc);
+    if (lane == 0) rn[q * ldn + static_cast<long>(i) * B + c] = rq[static_cast<long>(2 * i) * B + c] - acc;
+  }
+}
+
+__global__ void __launch_bounds__(kWarps * 32) back_substitute_kernel(const double* __restrict__ W,
+                                                                      double* __restrict__ r,
+                                                                      const double* __restrict__ xn, int B, int m,
+                                                                      int dk, long ldr, long ldn) {
+  const int n_odd = dk / 2, n_even = (dk + 1) / 2;
+  const int lane = threadIdx.x & 31, warp = threadIdx.x >> 5;
+  const int row = blockIdx.y * kChunk + lane;
+  if (static_cast<int>(blockIdx.x) >= n_odd) {  // x_{2i} = x'_i
+    const long i = blockIdx.x - n_odd;
+    for (int q = warp; q < m; q += kWarps)
+      if (row < B) r[q * ldr + 2 * i * B + row] = xn[q * ldn + i * B + row];
+    return;
+  }
+  const int j = blockIdx.x;
+  const long BB = static_cast<long>(B) * B;
+  const double* Wj = W + 2 * static_cast<long>(j) * BB;
+  const int cols = j + 1 < n_even ? 2 * B : B;  // x'_{j+1} exists only below n_even
+  __shared__ double partial[kWarps][kChunk];
+  for (int q = 0; q < m; ++q) {
+    const double* x = xn + q * ldn + static_cast<long>(j) * B;  // [x'_j; x'_{j+1}], contiguous
+    double acc = 0.0;
+    if (row < B) {
+      for (int base = warp; base < cols; base += kWarps * kUnroll) {
+#pragma unroll
+        for (int u = 0; u < kUnroll; ++u) {
+          const int c = base + kWarps * u;
+          if (c < cols) acc += __ldg(Wj + static_cast<long>(c) * B + row) * __ldg(x + c);
+        }
+      }
+    }
+    partial[warp][lane] = acc;
+    __syncthreads();
+    if (warp == 0 && row < B) {
+      double s = 0.0;
+#pragma unroll
+      for (int w = 0; w < kWarps; ++w) s += partial[w][lane];
+      r[q * ldr + static_cast<long>(2 * j + 1) * B + row] -= s;
+    }
+    __syncthreads();
+  }
+}
+
+void check(int B, int m, int dk, long ldr, long ldn, const char* what) {
+  if (B < 1 || m < 0 || dk < 2 || ldr < static_cast<long>(dk) * B || ldn < static_cast<long>((dk + 1) / 2) * B) {
+    throw std::invalid_argument(std::string(what) + ": need B >= 1, m >= 0, dk >= 2, ldr >= dk B, ldn >= ceil(dk/2) B; got B = " +
+                                std::to_string(B) + ", m = " + std::to_string(m) + ", dk = " + std::to_string(dk) +
+                                ", ldr = " + std::to_string(ldr) + ", ldn = " + std::to_string(ldn));
+  }
+}
+
+}  // namespace
+
+void bcr_reduce_rhs(const double* W, const double* r, double* rn, int B, int m, int dk, long ldr, long ldn,
+                    void* stream) {
+  check(B, m, dk, ldr, ldn, "bcr_reduce_rhs");
+  if (m == 0) return;
+  const dim3 grid((dk + 1) / 2, (B + kWarps - 1) / kWarps);
+  reduce_rhs_kernel<<<grid, kWarps * 32, 0, static_cast<cudaStream_t>(stream)>>>(W, r, rn, B, m, dk, ldr, ldn);
+  TRAJOPT_CUDA_CHECK_LAUNCH();
+}
+
+void bcr_back_substitute(const double* W, double* r, const double* xn, int B, int m, int dk, long ldr, long ldn,
+                         void* stream) {
+  check(B, m, dk, ldr, ldn, "bcr_back_substitute");
+  if (m == 0) return;
+  const dim3 grid(dk / 2 + (dk + 1) / 2, (B + kChunk - 1) / kChunk);
+  back_substitute_kernel<<<grid, kWarps * 32, 0, static_cast<cudaStream_t>(stream)>>>(W, r, xn, B, m, dk, ldr, ldn);
+  TRAJOPT_CUDA_CHECK_LAUNCH();
+}
+
+}  // namespace trajopt::gpu
