@@ -37,9 +37,10 @@ std::size_t shared_bytes(int n) {
 }
 
 // One warp's 64 x 16 tile of A22 -= L21 U12: rows r0 and r0 + 32 (lane's), columns q + j0 ...
-// A is indexed in int: n^2 < 2^31 for n <= kLuNoPivotMaxBlock.
-__device__ void update_tile(double* A, const double* P, const double* U, int n, int q, int nb, int ldu, int r0,
-                            int j0, int cols) {
+// A is indexed in int: n^2 < 2^31 for n <= kLuNoPivotMaxBlock. The panel is a whole one: only the
+// last panel can be narrower, and it leaves no A22 (so the products need no column predicate).
+__device__ void update_tile(double* A, const double* P, const double* U, int n, int q, int ldu, int r0, int j0,
+                            int cols) {
   const bool ok0 = r0 < n, ok1 = r0 + 32 < n;
   double* a = A + ((q + j0) * n + r0);
   double c0[kTileCols], c1[kTileCols];
@@ -51,18 +52,16 @@ __device__ void update_tile(double* A, const double* P, const double* U, int n, 
   }
 #pragma unroll 8
   for (int k = 0; k < kPanel; ++k) {
-    if (k < nb) {
-      const double l0 = ok0 ? P[k * n + r0] : 0.0;
-      const double l1 = ok1 ? P[k * n + r0 + 32] : 0.0;
-      const double2* u2 = reinterpret_cast<const double2*>(U + k * ldu + j0);
+    const double l0 = ok0 ? P[k * n + r0] : 0.0;
+    const double l1 = ok1 ? P[k * n + r0 + 32] : 0.0;
+    const double2* u2 = reinterpret_cast<const double2*>(U + k * ldu + j0);
 #pragma unroll
-      for (int j = 0; j < kTileCols / 2; ++j) {
-        const double2 u = u2[j];  // the same address for the whole warp: a broadcast
-        c0[2 * j] -= l0 * u.x;
-        c0[2 * j + 1] -= l0 * u.y;
-        c1[2 * j] -= l1 * u.x;
-        c1[2 * j + 1] -= l1 * u.y;
-      }
+    for (int j = 0; j < kTileCols / 2; ++j) {
+      const double2 u = u2[j];  // the same address for the whole warp: a broadcast
+      c0[2 * j] -= l0 * u.x;
+      c0[2 * j + 1] -= l0 * u.y;
+      c1[2 * j] -= l1 * u.x;
+      c1[2 * j + 1] -= l1 * u.y;
     }
   }
 #pragma unroll
@@ -162,8 +161,7 @@ __global__ void __launch_bounds__(kThreads) batched_lu_nopivot_kernel(double* co
     const int tile_rows = (rest + kTileRows - 1) / kTileRows;
     const int tile_cols = cols_padded / kTileCols;
     for (int tile = warp; tile < tile_rows * tile_cols; tile += kWarps) {
-      update_tile(A, P, U, n, q, nb, ldu, q + (tile % tile_rows) * kTileRows + lane, (tile / tile_rows) * kTileCols,
-                  rest);
+      update_tile(A, P, U, n, q, ldu, q + (tile % tile_rows) * kTileRows + lane, (tile / tile_rows) * kTileCols, rest);
     }
     __syncthreads();  // A22 is the next panel's input; P and U are rewritten
   }

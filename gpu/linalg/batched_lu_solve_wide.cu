@@ -2,7 +2,9 @@
 // Shared memory of a thread block:
 //   Xs[r * kLdX + j]  the tile: row r, column j0 + j (odd stride: a warp's 32 rows of one column
 //                     fall into distinct bank pairs half a warp at a time)
-//   Ps[k * n + r]     the factor's panel being applied: F(r, p + k) for the rows the step needs
+//   Ps[r * kLdP + k]  the factor's panel being applied: F(r, p + k) for the rows the step needs, zero
+//                     for the columns past a last, partial panel (row-major: a row's 32 entries sit at
+//                     constant offsets from one address, and the update needs no predicates)
 // Forward (L, unit lower) panel by panel from the first, backward (U) from the last; per panel,
 // each phase ended by a barrier:
 //   stage     all warps copy the panel's columns (the rows from the panel on, for L; the rows up
@@ -11,6 +13,9 @@
 //             right-looking (one step's updates are independent), the factor read from Ps
 //   update    every warp a share of the other rows: row r -= F(r, panel) X(panel, :), lane j
 //             column j, the panel's solution in registers, F(r, panel) a broadcast from Ps
+// Measured (Nsight Compute, H100, 2026-12-22): with the panel column-major (Ps[k * n + r]) and a
+// predicate a column, the update's loop took about 490 instructions a row (predicate spills, the
+// stride reloaded from constant memory) for its 32 products, 86% of the kernel's instructions.
 #include <cuda_runtime.h>
 
 #include <cstddef>
@@ -26,13 +31,14 @@ namespace {
 
 constexpr int kPanel = 32;  // rows of a panel = columns of a tile = lanes of a warp
 constexpr int kLdX = kPanel + 1;
+constexpr int kLdP = kPanel + 1;  // odd stride: the stage's stores of 32 rows fall into distinct bank pairs
 constexpr int kThreads = 256;
 constexpr int kWarps = kThreads / 32;
 constexpr int kChunks = (kLuSolveWideMaxBlock + 31) / 32;  // 32-row chunks of a column at most
 
-std::size_t shared_bytes(int n) { return static_cast<std::size_t>(kLdX + kPanel) * n * sizeof(double); }
+std::size_t shared_bytes(int n) { return static_cast<std::size_t>(kLdX + kLdP) * n * sizeof(double); }
 
-// Ps[k * n + r] = F(r, p + k) for k < nb and rows r0 <= r < r1: warp w takes columns w, w + 8, ...,
+// Ps[r * kLdP + k] = F(r, p + k) for k < nb (zero for k >= nb) and rows r0 <= r < r1: warp w takes columns w, w + 8, ...,
 // all four columns' loads issued before any store (a load may not pass a store to shared memory
 // in program order, so column by column would pay the memory latency four times).
 __device__ void stage_panel(const double* __restrict__ F, double* Ps, int n, int p, int nb, int r0, int r1, int lane,
@@ -55,7 +61,7 @@ __device__ void stage_panel(const double* __restrict__ F, double* Ps, int n, int
 #pragma unroll
     for (int i = 0; i < kChunks; ++i) {
       const int r = r0 + lane + 32 * i;
-      if (k < nb && r < r1) Ps[k * n + r] = v[c][i];
+      if (r < r1) Ps[r * kLdP + k] = v[c][i];  // v is zero for k >= nb
     }
   }
 }
@@ -69,7 +75,7 @@ __device__ void forward_triangle(const double* Ps, double* Xs, int n, int p, int
   for (int k = 0; k < kPanel; ++k) {
 #pragma unroll
     for (int i = k + 1; i < kPanel; ++i) {
-      if (i < nb) x[i] -= Ps[k * n + p + i] * x[k];
+      if (i < nb) x[i] -= Ps[(p + i) * kLdP + k] * x[k];
     }
   }
 #pragma unroll
@@ -85,14 +91,14 @@ __device__ void backward_triangle(const double* Ps, double* Xs, int n, int p, in
 #pragma unroll
   for (int i = 0; i < kPanel; ++i) {
     x[i] = i < nb ? Xs[(p + i) * kLdX + lane] : 0.0;
-    d[i] = i < nb ? 1.0 / Ps[i * n + p + i] : 1.0;
+    d[i] = i < nb ? 1.0 / Ps[(p + i) * kLdP + i] : 1.0;
   }
 #pragma unroll
   for (int k = kPanel - 1; k >= 0; --k) {
     if (k < nb) {
       x[k] *= d[k];
 #pragma unroll
-      for (int i = 0; i < k; ++i) x[i] -= Ps[k * n + p + i] * x[k];
+      for (int i = 0; i < k; ++i) x[i] -= Ps[(p + i) * kLdP + k] * x[k];
     }
   }
 #pragma unroll
@@ -107,11 +113,10 @@ __device__ void update_rows(const double* Ps, double* Xs, int n, int p, int nb, 
 #pragma unroll
   for (int k = 0; k < kPanel; ++k) xp[k] = k < nb ? Xs[(p + k) * kLdX + lane] : 0.0;
   for (int r = r0 + warp; r < r1; r += kWarps) {
+    const double* pr = Ps + r * kLdP;  // F(r, p ..), zero past nb
     double s[4] = {0.0, 0.0, 0.0, 0.0};
 #pragma unroll
-    for (int k = 0; k < kPanel; ++k) {
-      if (k < nb) s[k % 4] += Ps[k * n + r] * xp[k];
-    }
+    for (int k = 0; k < kPanel; ++k) s[k % 4] += pr[k] * xp[k];
     Xs[r * kLdX + lane] -= (s[0] + s[1]) + (s[2] + s[3]);
   }
 }
@@ -121,7 +126,7 @@ __global__ void __launch_bounds__(kThreads) batched_lu_solve_wide_kernel(const d
                                                                          int ldb) {
   extern __shared__ double smem[];
   double* Xs = smem;             // n x kLdX
-  double* Ps = smem + n * kLdX;  // kPanel x n
+  double* Ps = smem + n * kLdX;  // n x kLdP
   const double* F = factors[blockIdx.x];
   const int j0 = static_cast<int>(blockIdx.y) * kPanel;
   const int mt = min(kPanel, m - j0);  // columns of this tile

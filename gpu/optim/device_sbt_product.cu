@@ -1,3 +1,12 @@
+// y = K x on the device (gpu/optim/device_sbt_product.hpp). Thread block (block row d, 32 rows):
+//   A_d x_d + L_{d-1} x_{d-1}   lane = row (coalesced down the columns), warp w takes the columns
+//                               c = w, w + 8, ... of [A_d | L_{d-1}]; kUnroll loads in flight a thread
+//   L_d^T x_{d+1}               row r of L_d^T is column r of L_d (contiguous): one warp a row, lanes
+//                               over the column, a shuffle sum
+// the partial sums meeting in shared memory. The refinement of every KKT solve computes one of these
+// per step; the first version (one thread block a block row, one thread a row looping over all 2B
+// columns one load at a time) was bound by one memory latency after another, as the BCR's first
+// product kernels were (gpu/linalg/bcr_coupling_products.cu).
 #include "gpu/optim/device_sbt_product.hpp"
 
 #include <cuda_runtime.h>
@@ -11,48 +20,66 @@ namespace trajopt::gpu {
 
 namespace {
 
-constexpr int kThreads = 256;
-constexpr int kWarps = kThreads / 32;
+constexpr int kWarps = 8;
+constexpr int kRows = 32;   // rows of a thread block
+constexpr int kUnroll = 8;  // loads in flight a thread
 
-// Block row d. A_d and L_{d-1} are read down their columns (thread = row: coalesced); L_d^T is
-// read along L_d's columns by one warp per output row (lane = row of L_d: coalesced).
-__global__ void sbt_multiply_kernel(const double* __restrict__ K, int D, int B, const double* __restrict__ x,
-                                    double* __restrict__ y) {
-  extern __shared__ double sh[];  // x_{d-1}, x_d, x_{d+1}, partial y: 4 B doubles
+__global__ void __launch_bounds__(kWarps * 32) sbt_multiply_kernel(const double* __restrict__ K, int D, int B,
+                                                                   const double* __restrict__ x,
+                                                                   double* __restrict__ y) {
+  __shared__ double partial[kWarps][kRows];
+  __shared__ double upper[kRows];  // (L_d^T x_{d+1}) of this block's rows
   const int d = blockIdx.x;
-  double* xm = sh;
-  double* xd = sh + B;
-  double* xp = sh + 2 * B;
-  double* yd = sh + 3 * B;
-  const size_t BB = static_cast<size_t>(B) * B;
-  for (int i = threadIdx.x; i < B; i += blockDim.x) {
-    xm[i] = d > 0 ? x[static_cast<size_t>(d - 1) * B + i] : 0.0;
-    xd[i] = x[static_cast<size_t>(d) * B + i];
-    xp[i] = d + 1 < D ? x[static_cast<size_t>(d + 1) * B + i] : 0.0;
-  }
-  __syncthreads();
-  const double* A = K + static_cast<size_t>(d) * BB;
-  const double* Lm = d > 0 ? K + static_cast<size_t>(D + d - 1) * BB : nullptr;
-  const double* Lp = d + 1 < D ? K + static_cast<size_t>(D + d) * BB : nullptr;
-  for (int i = threadIdx.x; i < B; i += blockDim.x) {
-    double s = 0.0;
-    for (int j = 0; j < B; ++j) s += A[static_cast<size_t>(j) * B + i] * xd[j];
-    if (Lm)
-      for (int j = 0; j < B; ++j) s += Lm[static_cast<size_t>(j) * B + i] * xm[j];
-    yd[i] = s;
-  }
-  __syncthreads();
-  if (Lp) {
-    const int warp = threadIdx.x / 32, lane = threadIdx.x % 32;
-    for (int i = warp; i < B; i += kWarps) {
-      double t = 0.0;
-      for (int j = lane; j < B; j += 32) t += Lp[static_cast<size_t>(i) * B + j] * xp[j];
-      for (int off = 16; off > 0; off /= 2) t += __shfl_down_sync(0xffffffffu, t, off);
-      if (lane == 0) yd[i] += t;  // row i belongs to this warp alone
+  const int lane = threadIdx.x & 31, warp = threadIdx.x >> 5;
+  const int row0 = blockIdx.y * kRows;
+  const int row = row0 + lane;
+  const long BB = static_cast<long>(B) * B;
+  const double* A = K + d * BB;
+  const double* Lm = d > 0 ? K + (D + d - 1) * BB : nullptr;  // L_{d-1}
+  const double* Lp = d + 1 < D ? K + (D + d) * BB : nullptr;  // L_d
+  const double* xd = x + static_cast<long>(d) * B;
+
+  // Columns 0 .. B-1 are A_d's (x_d), B .. 2B-1 are L_{d-1}'s (x_{d-1}).
+  const int cols = Lm != nullptr ? 2 * B : B;
+  double acc = 0.0;
+  if (row < B) {
+    for (int base = warp; base < cols; base += kWarps * kUnroll) {
+#pragma unroll
+      for (int u = 0; u < kUnroll; ++u) {
+        const int c = base + kWarps * u;
+        if (c < cols) {
+          const bool lower = c >= B;
+          const double* col = lower ? Lm + static_cast<long>(c - B) * B : A + static_cast<long>(c) * B;
+          acc += __ldg(col + row) * __ldg(lower ? xd - B + (c - B) : xd + c);
+        }
+      }
     }
   }
+  partial[warp][lane] = acc;
+  for (int r = warp; r < kRows; r += kWarps) {
+    double t = 0.0;
+    if (Lp != nullptr && row0 + r < B) {
+      const double* col = Lp + static_cast<long>(row0 + r) * B;  // column row0 + r of L_d
+      const double* xp = xd + B;
+      for (int base = 0; base < B; base += 32 * kUnroll) {
+#pragma unroll
+        for (int u = 0; u < kUnroll; ++u) {
+          const int c = base + 32 * u + lane;
+          if (c < B) t += __ldg(col + c) * __ldg(xp + c);
+        }
+      }
+#pragma unroll
+      for (int o = 16; o > 0; o >>= 1) t += __shfl_xor_sync(0xffffffffu, t, o);
+    }
+    if (lane == 0) upper[r] = t;
+  }
   __syncthreads();
-  for (int i = threadIdx.x; i < B; i += blockDim.x) y[static_cast<size_t>(d) * B + i] = yd[i];
+  if (warp == 0 && row < B) {
+    double s = upper[lane];
+#pragma unroll
+    for (int w = 0; w < kWarps; ++w) s += partial[w][lane];
+    y[static_cast<long>(d) * B + row] = s;
+  }
 }
 
 }  // namespace
@@ -62,10 +89,11 @@ void sbt_multiply(const double* K, long num_blocks, long block_size, const doubl
     throw std::invalid_argument("sbt_multiply: negative size (D = " + std::to_string(num_blocks) +
                                 ", B = " + std::to_string(block_size) + ")");
   if (num_blocks == 0 || block_size == 0) return;
-  const size_t shared = 4 * static_cast<size_t>(block_size) * sizeof(double);
-  if (shared > 48 * 1024)
-    throw std::invalid_argument("sbt_multiply: block size " + std::to_string(block_size) + " exceeds shared memory");
-  sbt_multiply_kernel<<<static_cast<unsigned>(num_blocks), kThreads, shared, static_cast<cudaStream_t>(stream)>>>(
+  if (num_blocks > 0x7fffffffL || block_size > 65535L * kRows)
+    throw std::invalid_argument("sbt_multiply: too large (D = " + std::to_string(num_blocks) +
+                                ", B = " + std::to_string(block_size) + ")");
+  const dim3 grid(static_cast<unsigned>(num_blocks), static_cast<unsigned>((block_size + kRows - 1) / kRows));
+  sbt_multiply_kernel<<<grid, kWarps * 32, 0, static_cast<cudaStream_t>(stream)>>>(
       K, static_cast<int>(num_blocks), static_cast<int>(block_size), x, y);
   TRAJOPT_CUDA_CHECK_LAUNCH();
 }

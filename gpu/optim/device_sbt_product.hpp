@@ -1,7 +1,7 @@
 #pragma once
 // y = K x for a symmetric block-tridiagonal matrix in SbtMatrix's compact storage
 // (core/linalg/sbt_matrix.hpp) on the device: y_d = A_d x_d + L_{d-1} x_{d-1} + L_d^T x_{d+1}.
-// One thread block per block row. Plain C++ header; all pointers are device arrays; x and y must
+// Thread blocks of 32 rows of a block row. Plain C++ header; all pointers are device arrays; x and y must
 // not alias. Asynchronous on `stream` (a cudaStream_t; nullptr = the default stream).
 namespace trajopt::gpu {
 
