@@ -397,13 +397,14 @@ struct DeviceBcr::Impl {
 
   // Whether our many-column kernel or cuBLAS's batched trsm solves `batch` blocks for m columns:
   // ours while its thread blocks (one a block and 32 columns, one an SM at a time) fill the card
-  // at most twice. Measured on an H100 (2026-12-22, docs/performance.md "fourth round"): ours
-  // took about 0.14 ms a wave of thread blocks against cuBLAS's 0.28 ms a level, so it wins on
-  // the reduction's deep levels (few blocks) and loses on its first ones (1001 blocks of 188:
-  // 14.3 against 8.1 ms for all levels when it took every level).
+  // at most 16 times. Measured on an H100 (2026-12-22, docs/performance.md "fifth round"): once
+  // its update lost its predicates (80 us a wave of thread blocks), ours on every level beat
+  // cuBLAS on every size but the largest levels, where the two were even (1001 blocks of 188:
+  // 7.40 against 7.40 ms over all levels) or cuBLAS ahead (1001 of 120: 2.97 against 2.72 ms with
+  // ours only up to twice the card). Session 20's version (0.14 ms a wave) won only up to twice.
   [[nodiscard]] bool wide_kernel_wins(int batch, int m) const {
     if (wide != BcrWide::Auto) return wide == BcrWide::Always;
-    return static_cast<long>(batch) * ((m + 31) / 32) <= 2L * sm_count;
+    return static_cast<long>(batch) * ((m + 31) / 32) <= 16L * sm_count;
   }
 
   // Allocates the levels for (D, B) and the solve mode; nothing when they are unchanged.

@@ -41,8 +41,9 @@ enum class BcrLu { Own, Cublas, CublasNoPivot, OwnNoPivot };
 // other: one launch for all levels (one a level for m > 1) instead of two launches a level, each
 // waiting on the one before. The solutions agree to rounding; the solver refines either.
 enum class BcrSolve { Inverse, Lu, LuKernel, Couplings };
-// Where BcrSolve::LuKernel with unpivoted factors puts the factorization's 2B-column solves: our
-// many-column kernel on the levels whose thread blocks fill the card at most twice, cuBLAS's
+// Where BcrSolve::LuKernel or Couplings with unpivoted factors puts the factorization's 2B-column solves: our
+// many-column kernel on the levels whose thread blocks fill the card at most 16 times (twice until
+// session 21 made the kernel 2.3x faster), cuBLAS's
 // batched trsm on the others (Auto, the default), ours on every level (Always) or on none (Never,
 // as before 2026-12-22's session 20). Always and Never are for measurements.
 enum class BcrWide { Auto, Always, Never };
@@ -52,8 +53,8 @@ enum class BcrWide { Auto, Always, Never };
 // frames from 24.9 ms (cuBLAS's unpivoted LU and getrs, the default since 2026-12-21, when that
 // had replaced the pivoted LU's 51.6 ms) to 13.2 ms, its KKT solves' relative residual the same
 // (1.1e-10), and after session 20's kernel work to 9.25 ms; Couplings (session 21) then took it
-// to 7.7 ms with cuBLAS's GEMMs for the products (a BCR solve of 126 blocks of 188: 0.70 -> 0.32
-// ms), the residual 1.5e-10. Not Inverse: fast, but its solves end at a residual of 5e4 there
+// to 7.2 ms (a BCR solve of 126 blocks of 188: 0.70 -> 0.22 ms), the residual 1.6e-10 (session
+// 21's other kernel work: 6.4 ms). Not Inverse: fast, but its solves end at a residual of 5e4 there
 // (the explicit inverses of ill-conditioned blocks), which refinement cannot repair.
 inline constexpr BcrLu kDefaultBcrLu = BcrLu::OwnNoPivot;
 inline constexpr BcrSolve kDefaultBcrSolve = BcrSolve::Couplings;
