@@ -1,7 +1,7 @@
 // Block products of a BCR solve level (gpu/linalg/bcr_coupling_products.hpp). Both kernels read
 // each coupling block once, along its columns (coalesced), and should be bound by that read: a
 // level of n blocks of 188 moves n x 2 x 283 KB. What bounds a small level is the latency of the
-// loads, so both unroll their loops kUnroll times to keep that many loads in flight: a first
+// loads, so both keep kUnrollLoads loads a thread in flight (gpu/util/unrolled_sums.cuh): a first
 // version without (H100, 2026-12-22) took 9 to 21 us a launch whatever the level's size, one
 // memory latency after another.
 //   reduce   thread block (even block i, kWarps columns c of the output), one warp a column: two
@@ -17,6 +17,7 @@
 
 #include "gpu/linalg/bcr_coupling_products.hpp"
 #include "gpu/util/cuda_check.hpp"
+#include "gpu/util/unrolled_sums.cuh"
 
 namespace trajopt::gpu {
 
@@ -24,26 +25,6 @@ namespace {
 
 constexpr int kWarps = 8;
 constexpr int kChunk = 32;  // rows of a back-substitution thread block
-constexpr int kUnroll = 8;  // loads in flight a thread
-
-__device__ double warp_sum(double v) {
-#pragma unroll
-  for (int o = 16; o > 0; o >>= 1) v += __shfl_xor_sync(0xffffffffu, v, o);
-  return v;
-}
-
-// Lane's share of sum_rows a[row] x[row] over rows < B, kUnroll rows of 32 at a time.
-__device__ double lane_dot(const double* __restrict__ a, const double* __restrict__ x, int B, int lane) {
-  double acc = 0.0;
-  for (int base = 0; base < B; base += 32 * kUnroll) {
-#pragma unroll
-    for (int u = 0; u < kUnroll; ++u) {
-      const int row = base + 32 * u + lane;
-      if (row < B) acc += __ldg(a + row) * __ldg(x + row);
-    }
-  }
-  return acc;
-}
 
 __global__ void __launch_bounds__(kWarps * 32) reduce_rhs_kernel(const double* __restrict__ W,
                                                                  const double* __restrict__ r, double* __restrict__ rn,
@@ -87,16 +68,9 @@ __global__ void __launch_bounds__(kWarps * 32) back_substitute_kernel(const doub
   __shared__ double partial[kWarps][kChunk];
   for (int q = 0; q < m; ++q) {
     const double* x = xn + q * ldn + static_cast<long>(j) * B;  // [x'_j; x'_{j+1}], contiguous
-    double acc = 0.0;
-    if (row < B) {
-      for (int base = warp; base < cols; base += kWarps * kUnroll) {
-#pragma unroll
-        for (int u = 0; u < kUnroll; ++u) {
-          const int c = base + kWarps * u;
-          if (c < cols) acc += __ldg(Wj + static_cast<long>(c) * B + row) * __ldg(x + c);
-        }
-      }
-    }
+    const double acc =
+        row < B ? strided_sum(warp, kWarps, cols, [&](int c) { return __ldg(Wj + static_cast<long>(c) * B + row) * __ldg(x + c); })
+                : 0.0;
     partial[warp][lane] = acc;
     __syncthreads();
     if (warp == 0 && row < B) {

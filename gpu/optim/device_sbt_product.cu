@@ -1,6 +1,6 @@
 // y = K x on the device (gpu/optim/device_sbt_product.hpp). Thread block (block row d, 32 rows):
 //   A_d x_d + L_{d-1} x_{d-1}   lane = row (coalesced down the columns), warp w takes the columns
-//                               c = w, w + 8, ... of [A_d | L_{d-1}]; kUnroll loads in flight a thread
+//                               c = w, w + 8, ... of [A_d | L_{d-1}]; kUnrollLoads loads in flight a thread
 //   L_d^T x_{d+1}               row r of L_d^T is column r of L_d (contiguous): one warp a row, lanes
 //                               over the column, a shuffle sum
 // the partial sums meeting in shared memory. The refinement of every KKT solve computes one of these
@@ -15,14 +15,14 @@
 #include <string>
 
 #include "gpu/util/cuda_check.hpp"
+#include "gpu/util/unrolled_sums.cuh"
 
 namespace trajopt::gpu {
 
 namespace {
 
 constexpr int kWarps = 8;
-constexpr int kRows = 32;   // rows of a thread block
-constexpr int kUnroll = 8;  // loads in flight a thread
+constexpr int kRows = 32;  // rows of a thread block
 
 __global__ void __launch_bounds__(kWarps * 32) sbt_multiply_kernel(const double* __restrict__ K, int D, int B,
                                                                    const double* __restrict__ x,
@@ -41,36 +41,17 @@ __global__ void __launch_bounds__(kWarps * 32) sbt_multiply_kernel(const double*
 
   // Columns 0 .. B-1 are A_d's (x_d), B .. 2B-1 are L_{d-1}'s (x_{d-1}).
   const int cols = Lm != nullptr ? 2 * B : B;
-  double acc = 0.0;
-  if (row < B) {
-    for (int base = warp; base < cols; base += kWarps * kUnroll) {
-#pragma unroll
-      for (int u = 0; u < kUnroll; ++u) {
-        const int c = base + kWarps * u;
-        if (c < cols) {
-          const bool lower = c >= B;
-          const double* col = lower ? Lm + static_cast<long>(c - B) * B : A + static_cast<long>(c) * B;
-          acc += __ldg(col + row) * __ldg(lower ? xd - B + (c - B) : xd + c);
-        }
-      }
-    }
-  }
+  const double acc = row < B ? strided_sum(warp, kWarps, cols,
+                                           [&](int c) {
+                                             if (c < B) return __ldg(A + static_cast<long>(c) * B + row) * __ldg(xd + c);
+                                             const int k = c - B;  // L_{d-1}'s column k, x_{d-1}
+                                             return __ldg(Lm + static_cast<long>(k) * B + row) * __ldg(xd - B + k);
+                                           })
+                             : 0.0;
   partial[warp][lane] = acc;
   for (int r = warp; r < kRows; r += kWarps) {
     double t = 0.0;
-    if (Lp != nullptr && row0 + r < B) {
-      const double* col = Lp + static_cast<long>(row0 + r) * B;  // column row0 + r of L_d
-      const double* xp = xd + B;
-      for (int base = 0; base < B; base += 32 * kUnroll) {
-#pragma unroll
-        for (int u = 0; u < kUnroll; ++u) {
-          const int c = base + 32 * u + lane;
-          if (c < B) t += __ldg(col + c) * __ldg(xp + c);
-        }
-      }
-#pragma unroll
-      for (int o = 16; o > 0; o >>= 1) t += __shfl_xor_sync(0xffffffffu, t, o);
-    }
+    if (Lp != nullptr && row0 + r < B) t = warp_sum(lane_dot(Lp + static_cast<long>(row0 + r) * B, xd + B, B, lane));
     if (lane == 0) upper[r] = t;
   }
   __syncthreads();
