@@ -343,7 +343,7 @@ struct DeviceBcr::Impl {
     }
   }
 
-  // The solves' A^{-1} X: our kernel where the mode and the shape allow it (BcrSolve::LuKernel), else getrs.
+  // The solves' A^{-1} X: our kernel where the mode and the shape allow it (LuKernel, Couplings), else getrs.
   void solve_blocks(double* const* fac, const int* p, double* const* rhs, int Bi, int m, int ldb, int batch,
                     cudaStream_t stream) {
     if (kernel_solves() && m <= kLuSolveMaxColumns && Bi <= kLuSolveMaxBlock) {

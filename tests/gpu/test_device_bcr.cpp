@@ -27,8 +27,9 @@ using gpu::BcrLu;
 using gpu::BcrSolve;
 using gpu::DeviceBcr;
 
-// The factorizations of the diagonal blocks (ours, gpu/linalg/batched_lu.hpp, and cuBLAS's) and the three ways
-// a solve applies them (explicit inverses, cuBLAS's getrs or trsm on the LU factors, our kernel on them).
+// The factorizations of the diagonal blocks (ours, gpu/linalg/batched_lu.hpp, and cuBLAS's) and the four ways
+// a solve applies them (explicit inverses, cuBLAS's getrs or trsm on the LU factors, our kernel on them, our
+// kernel once with the kept coupling products for the rest).
 struct BcrConfig {
   BcrLu lu;
   BcrSolve solve;
@@ -38,7 +39,7 @@ struct BcrConfig {
 constexpr BcrConfig kConfigs[] = {{BcrLu::Cublas, BcrSolve::Inverse, "cuBLAS LU, inverse solves"},
                                   {BcrLu::Own, BcrSolve::Inverse, "own LU, inverse solves"},
                                   {BcrLu::Cublas, BcrSolve::Lu, "cuBLAS LU, getrs solves"},
-                                  // The default: every system here is diagonally dominant or quasi-definite.
+                                  // Unpivoted LUs: every system here is diagonally dominant or quasi-definite.
                                   {BcrLu::CublasNoPivot, BcrSolve::Lu, "cuBLAS LU without pivoting, triangular solves"},
                                   // Our batched triangular-solve kernel, on unpivoted and on pivoted factors.
                                   {BcrLu::CublasNoPivot, BcrSolve::LuKernel, "cuBLAS LU without pivoting, our solve kernel"},
@@ -51,7 +52,8 @@ constexpr BcrConfig kConfigs[] = {{BcrLu::Cublas, BcrSolve::Inverse, "cuBLAS LU,
                                    gpu::BcrWide::Always},
                                   {BcrLu::OwnNoPivot, BcrSolve::LuKernel, "own LU, cuBLAS's trsm on every level",
                                    gpu::BcrWide::Never},
-                                  // The solves with the kept coupling products, on unpivoted and pivoted factors.
+                                  // The solves with the kept coupling products, on unpivoted factors (the
+                                  // default: kDefaultBcrLu, kDefaultBcrSolve) and on pivoted ones.
                                   {BcrLu::OwnNoPivot, BcrSolve::Couplings, "own blocked LU without pivoting, couplings"},
                                   {BcrLu::Cublas, BcrSolve::Couplings, "cuBLAS LU, couplings"}};
 void configure(DeviceBcr& bcr, const BcrConfig& c) {
