@@ -106,7 +106,7 @@ void bcr_back_substitute(const double* W, double* r, const double* xn, int B, in
                          void* stream) {
   check(B, m, dk, ldr, ldn, "bcr_back_substitute");
   if (m == 0) return;
-  const dim3 grid(dk / 2 + (dk + 1) / 2, (B + kChunk - 1) / kChunk);
+  const dim3 grid(dk, (B + kChunk - 1) / kChunk);  // the dk / 2 odd blocks, then the ceil(dk / 2) even ones
   back_substitute_kernel<<<grid, kWarps * 32, 0, static_cast<cudaStream_t>(stream)>>>(W, r, xn, B, m, dk, ldr, ldn);
   TRAJOPT_CUDA_CHECK_LAUNCH();
 }
