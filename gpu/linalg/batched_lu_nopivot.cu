@@ -98,7 +98,7 @@ __global__ void __launch_bounds__(kThreads) batched_lu_nopivot_kernel(double* co
 #pragma unroll
     for (int c = 0; c < kPanel; ++c) v[c] = has_row && c < nb ? arow[c * n] : 0.0;
 #pragma unroll
-    for (int k = 0; k < kPanel; ++k) u[k] = has_col && k < nb ? acol[k] : 0.0;
+    for (int k = 0; k < kPanel; ++k) u[k] = has_col ? acol[k] : 0.0;  // has_col: nb == kPanel
 
     // eliminate; columns past nb are zero in every row, so the steps need no column bounds
     if (t == 0) {
@@ -136,21 +136,19 @@ __global__ void __launch_bounds__(kThreads) batched_lu_nopivot_kernel(double* co
     }
     __syncthreads();
 
-    // solve: U12(:, t) = L11^{-1} A12(:, t), L11 unit lower
+    // solve: U12(:, t) = L11^{-1} A12(:, t), L11 unit lower. A row block exists only right of a
+    // whole panel (rest > 0 means nb == kPanel), so the steps need no bounds: with them, Nsight
+    // Compute counted three predicate instructions (spilled to registers) a product.
     if (has_col) {
 #pragma unroll
       for (int k = 0; k < kPanel; ++k) {
 #pragma unroll
-        for (int i = k + 1; i < kPanel; ++i) {
-          if (i < nb) u[i] -= P[k * n + p + i] * u[k];
-        }
+        for (int i = k + 1; i < kPanel; ++i) u[i] -= P[k * n + p + i] * u[k];
       }
 #pragma unroll
       for (int k = 0; k < kPanel; ++k) {
-        if (k < nb) {
-          U[k * ldu + t] = u[k];
-          acol[k] = u[k];
-        }
+        U[k * ldu + t] = u[k];
+        acol[k] = u[k];
       }
     } else if (t < cols_padded) {  // the update's last tile reads whole tiles of columns
 #pragma unroll

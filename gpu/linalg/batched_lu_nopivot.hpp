@@ -4,11 +4,10 @@
 // what cublasDgetrfBatched without pivots writes (L unit lower and U in place). Why our own:
 // cuBLAS's batched getrf took about 0.6 ms a BCR level on 63 blocks of 188 (H200, 2026-12-21,
 // `gpu_bcr_bench --profile`), half of the whole factorization, for 0.3 GFLOP.
-// Right-looking, 32-column panels; per panel, with the panel and the row block right of it in
-// shared memory: the panel's diagonal block factorized by one warp in registers, the rows below it
-// (L21 = A21 U11^-1) and the row block (U12 = L11^-1 A12) solved by all threads, one row or
-// column each in registers, then the trailing update A22 -= L21 U12 with register tiles, reading
-// A22 from global memory (the L2 holds it). Four barriers a panel.
+// Right-looking, 32-column panels; per panel: the panel eliminated with one row a thread in
+// registers (one barrier a step), the row block (U12 = L11^-1 A12) solved with one column a
+// thread, then the trailing update A22 -= L21 U12 with register tiles, reading A22 from global
+// memory (the L2 holds it). The kernel file has the details and what Nsight Compute showed.
 // A zero pivot propagates as inf or NaN and leaves the zero on U's diagonal: DeviceBcr's check of
 // the factors reports it. Plain C++ header: `stream` is a cudaStream_t.
 namespace trajopt::gpu {
