@@ -25,6 +25,7 @@ namespace {
 
 constexpr int kWarps = 8;
 constexpr int kChunk = 32;  // rows of a back-substitution thread block
+constexpr int kBackUnroll = 24;
 
 __global__ void __launch_bounds__(kWarps * 32) reduce_rhs_kernel(const double* __restrict__ W,
                                                                  const double* __restrict__ r, double* __restrict__ rn,
@@ -40,11 +41,17 @@ __global__ void __launch_bounds__(kWarps * 32) reduce_rhs_kernel(const double* _
   const double* f = i < n_odd ? W + 2 * static_cast<long>(i) * BB + static_cast<long>(c) * B : nullptr;
   for (int q = 0; q < m; ++q) {
     const double* rq = r + q * ldr;
-    double acc = 0.0;
-    if (g != nullptr) acc += lane_dot(g, rq + static_cast<long>(2 * i - 1) * B, B, lane);  // r_{2i-1}
-    if (f != nullptr) acc += lane_dot(f, rq + static_cast<long>(2 * i + 1) * B, B, lane);  // r_{2i+1}
-    acc = warp_sum(acc);
-    if (lane == 0) rn[q * ldn + static_cast<long>(i) * B + c] = rq[static_cast<long>(2 * i) * B + c] - acc;
+    const double* r_prev = rq + static_cast<long>(2 * i - 1) * B;  // r_{2i-1}
+    const double* r_next = rq + static_cast<long>(2 * i + 1) * B;  // r_{2i+1}
+    const double own = lane == 0 ? __ldg(rq + static_cast<long>(2 * i) * B + c) : 0.0;  // in flight with the products
+    // Both products in one loop where both exist: their loads in flight together (two loops, one latency
+    // each, took 8.5 us a launch on the small levels; H100, 2026-12-22), each summed as before.
+    double sg = 0.0, sf = 0.0;
+    if (g != nullptr && f != nullptr) lane_dot_pair(g, r_prev, f, r_next, B, lane, &sg, &sf);
+    else if (g != nullptr) sg = lane_dot(g, r_prev, B, lane);
+    else sf = lane_dot(f, r_next, B, lane);
+    const double acc = warp_sum(sg + sf);
+    if (lane == 0) rn[q * ldn + static_cast<long>(i) * B + c] = own - acc;
   }
 }
 
@@ -68,9 +75,12 @@ __global__ void __launch_bounds__(kWarps * 32) back_substitute_kernel(const doub
   __shared__ double partial[kWarps][kChunk];
   for (int q = 0; q < m; ++q) {
     const double* x = xn + q * ldn + static_cast<long>(j) * B;  // [x'_j; x'_{j+1}], contiguous
-    const double acc =
-        row < B ? strided_sum(warp, kWarps, cols, [&](int c) { return __ldg(Wj + static_cast<long>(c) * B + row) * __ldg(x + c); })
-                : 0.0;
+    // kBackUnroll columns' loads in flight: a warp's 2B / kWarps = 47 columns (B = 188) in two batches; with
+    // kUnrollLoads (six batches, one memory latency each) a small level took 14 us a launch (H100, 2026-12-22).
+    const double acc = row < B ? strided_sum<kBackUnroll>(warp, kWarps, cols, [&](int c) {
+      return __ldg(Wj + static_cast<long>(c) * B + row) * __ldg(x + c);
+    })
+                               : 0.0;
     partial[warp][lane] = acc;
     __syncthreads();
     if (warp == 0 && row < B) {

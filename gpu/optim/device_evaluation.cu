@@ -48,18 +48,21 @@ struct MaxOp {
   __device__ double operator()(double x, double y) const { return fmax(x, y); }
 };
 
-// One block: per-term sums over frames, the norms of Cg, then f; out = [f, c_inf, c_l1, term values].
+// Thread block t < T: term t's sum over the frames into out[3 + t]; thread block T: the norms of Cg into
+// out[1] and out[2]. f is the host's sum of the terms, in term order (as this kernel summed them
+// when it was one block: 15 us a launch for the humanoid at 1000 frames, three an iteration, H100).
 __global__ void __launch_bounds__(kSummaryThreads) summary_kernel(const double* __restrict__ tv, int F, int T,
                                                                  const double* __restrict__ Cg, int ncg,
                                                                  double* __restrict__ out) {
   using Reduce = cub::BlockReduce<double, kSummaryThreads>;
   __shared__ typename Reduce::TempStorage tmp;
-  for (int t = 0; t < T; ++t) {
+  const int t = static_cast<int>(blockIdx.x);
+  if (t < T) {
     double acc = 0.0;
     for (int i = threadIdx.x; i < F; i += kSummaryThreads) acc += tv[static_cast<size_t>(i) * T + t];
     const double sum = Reduce(tmp).Sum(acc);
     if (threadIdx.x == 0) out[3 + t] = sum;
-    __syncthreads();  // tmp is reused
+    return;
   }
   double mx = 0.0, l1 = 0.0;
   for (int e = threadIdx.x; e < ncg; e += kSummaryThreads) {
@@ -68,12 +71,9 @@ __global__ void __launch_bounds__(kSummaryThreads) summary_kernel(const double* 
     l1 += x;
   }
   const double c_inf = Reduce(tmp).Reduce(mx, MaxOp{});
-  __syncthreads();
+  __syncthreads();  // tmp is reused
   const double c_l1 = Reduce(tmp).Sum(l1);
   if (threadIdx.x == 0) {
-    double f = 0.0;
-    for (int t = 0; t < T; ++t) f += out[3 + t];
-    out[0] = f;
     out[1] = c_inf;
     out[2] = c_l1;
   }
@@ -226,12 +226,13 @@ struct DeviceEvaluation::Impl {
                                                                           Z, Cg.data());
       TRAJOPT_CUDA_CHECK_LAUNCH();
     }
-    summary_kernel<<<1, kSummaryThreads, 0, s>>>(tv.data(), F, T, Cg.data(), nc * Z, scalars.data());
+    summary_kernel<<<T + 1, kSummaryThreads, 0, s>>>(tv.data(), F, T, Cg.data(), nc * Z, scalars.data());
     TRAJOPT_CUDA_CHECK_LAUNCH();
     TRAJOPT_CUDA_CHECK(cudaMemcpyAsync(host_scalars, scalars.data(), (3 + static_cast<size_t>(T)) * sizeof(double),
                                        cudaMemcpyDeviceToHost, s));
     TRAJOPT_CUDA_CHECK(cudaStreamSynchronize(s));
-    f = host_scalars[0];
+    f = 0.0;
+    for (int t = 0; t < T; ++t) f += host_scalars[3 + t];
     c_inf = host_scalars[1];
     c_l1 = host_scalars[2];
     for (int t = 0; t < T; ++t) term_values[static_cast<size_t>(t)] = host_scalars[3 + t];

@@ -261,31 +261,69 @@ __global__ void extract_kernel(Shape s, const double* __restrict__ sol, double* 
 }
 
 // One block: b^T dc, |dc|_inf, |lambda|_inf, |K x|_inf and dc^T (K x - gamma D dc) over the free
-// points, whether the whole solution is finite, and |lambda|_1 (compute_step's formulas).
-__global__ void summary_kernel(Shape s, double gamma, const double* __restrict__ sol, const double* __restrict__ dC,
-                               const double* __restrict__ lambda, const double* __restrict__ gradient,
-                               const double* __restrict__ damping, const double* __restrict__ Kx,
-                               double* __restrict__ out) {
+// points, whether the whole solution is finite, and |lambda|_1 (compute_step's formulas). Each thread
+// sums its entries t, t + kThreads, ... in that order and the tree below combines the threads, so the
+// bits do not depend on the loads: those are issued kSummaryUnroll entries at a time. One load after
+// another (until 2026-12-22), the kernel took 116 us an iteration for the humanoid at 1000 frames
+// (60 000 entries; Nsight Compute, H100). More thread blocks would be faster still but would change
+// the order of the sums, and with it the rounding of every step after it.
+constexpr int kSummaryUnroll = 8;
+
+__global__ void __launch_bounds__(kThreads) summary_kernel(Shape s, double gamma, const double* __restrict__ sol,
+                                                           const double* __restrict__ dC,
+                                                           const double* __restrict__ lambda,
+                                                           const double* __restrict__ gradient,
+                                                           const double* __restrict__ damping,
+                                                           const double* __restrict__ Kx, double* __restrict__ out) {
   __shared__ double sh[kSummaries][kThreads];
   double gdot = 0.0, sinf = 0.0, linf = 0.0, stat = 0.0, quad = 0.0, finite = 1.0, l1 = 0.0;
-  for (int idx = threadIdx.x; idx < s.n * s.Z; idx += blockDim.x) {
-    const int j = idx / s.n, a = idx % s.n;
-    const double v = dC[idx];
-    gdot += gradient[idx] * v;
-    sinf = fmax(sinf, fabs(v));
-    if (!s.pinned[j]) {
-      const double kd = Kx[static_cast<size_t>(j) * s.b + a];
-      stat = fmax(stat, fabs(kd));
-      quad += v * (kd - gamma * (damping[idx] * v));
+  constexpr int kU = kSummaryUnroll;
+  const int t = threadIdx.x;
+  const int nZ = s.n * s.Z, ncZ = s.nc * s.Z, DB = s.D * s.B;
+  for (int base = t; base < nZ; base += kThreads * kU) {
+    double v[kU], g[kU], kd[kU], dm[kU];
+    bool free_point[kU];
+#pragma unroll
+    for (int u = 0; u < kU; ++u) {
+      const int idx = base + u * kThreads;
+      const bool in = idx < nZ;
+      const int j = in ? idx / s.n : 0, a = in ? idx % s.n : 0;
+      v[u] = in ? dC[idx] : 0.0;
+      g[u] = in ? gradient[idx] : 0.0;
+      free_point[u] = in && !s.pinned[j];
+      kd[u] = free_point[u] ? Kx[static_cast<size_t>(j) * s.b + a] : 0.0;
+      dm[u] = free_point[u] ? damping[idx] : 0.0;
+    }
+#pragma unroll
+    for (int u = 0; u < kU; ++u) {
+      if (base + u * kThreads >= nZ) break;
+      gdot += g[u] * v[u];
+      sinf = fmax(sinf, fabs(v[u]));
+      if (free_point[u]) {
+        stat = fmax(stat, fabs(kd[u]));
+        quad += v[u] * (kd[u] - gamma * (dm[u] * v[u]));
+      }
     }
   }
-  for (int idx = threadIdx.x; idx < s.nc * s.Z; idx += blockDim.x) {
-    linf = fmax(linf, fabs(lambda[idx]));
-    l1 += fabs(lambda[idx]);
+  for (int base = t; base < ncZ; base += kThreads * kU) {
+    double l[kU];
+#pragma unroll
+    for (int u = 0; u < kU; ++u) l[u] = base + u * kThreads < ncZ ? lambda[base + u * kThreads] : 0.0;
+#pragma unroll
+    for (int u = 0; u < kU; ++u) {
+      if (base + u * kThreads >= ncZ) break;
+      linf = fmax(linf, fabs(l[u]));
+      l1 += fabs(l[u]);
+    }
   }
-  for (int idx = threadIdx.x; idx < s.D * s.B; idx += blockDim.x)
-    if (!isfinite(sol[idx])) finite = 0.0;
-  const int t = threadIdx.x;
+  for (int base = t; base < DB; base += kThreads * kU) {
+    double x[kU];
+#pragma unroll
+    for (int u = 0; u < kU; ++u) x[u] = base + u * kThreads < DB ? sol[base + u * kThreads] : 0.0;
+#pragma unroll
+    for (int u = 0; u < kU; ++u)
+      if (!isfinite(x[u])) finite = 0.0;
+  }
   sh[0][t] = gdot;
   sh[1][t] = sinf;
   sh[2][t] = linf;
