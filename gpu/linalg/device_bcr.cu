@@ -116,18 +116,29 @@ __global__ void prep_level_kernel(const double* __restrict__ Mk, double* __restr
 
 // Thread block (factor, slice): flags an exactly zero U pivot or any non-finite factor entry in its slice of
 // the factor (gridDim.y slices). Factor j of the batch is block first + stride * j of level `level`.
+// 32-bit offsets (B^2 < 2^31: factorize checks B), kCheckUnroll loads a thread in flight: with 64-bit offsets
+// and a 64-bit modulo an entry, one load at a time, a launch took 11 us whatever the batch (H100, 2026-12-22).
+constexpr int kCheckUnroll = 8;
 __global__ void check_factors_kernel(const double* const* __restrict__ factors, int B, int level, int first,
                                      int stride, u64* __restrict__ status) {
   const double* f = factors[blockIdx.x];
-  const std::size_t BB = static_cast<std::size_t>(B) * B;
-  const std::size_t slice = (BB + gridDim.y - 1) / gridDim.y;
-  const std::size_t begin = blockIdx.y * slice, end = min(BB, begin + slice);
+  const int BB = B * B;
+  const int slice = (BB + static_cast<int>(gridDim.y) - 1) / static_cast<int>(gridDim.y);
+  const int begin = static_cast<int>(blockIdx.y) * slice, end = min(BB, begin + slice);
+  const int step = static_cast<int>(blockDim.x);
   int non_finite = 0;
   int zero_pivot = 0;
-  for (std::size_t t = begin + threadIdx.x; t < end; t += blockDim.x) {
-    const double v = f[t];
-    if (!isfinite(v)) non_finite = 1;
-    if (t % (B + 1) == 0 && v == 0.0) zero_pivot = 1;  // diagonal entries: t = c * B + c
+  for (int base = begin + static_cast<int>(threadIdx.x); base < end; base += step * kCheckUnroll) {
+    double v[kCheckUnroll];
+#pragma unroll
+    for (int u = 0; u < kCheckUnroll; ++u) v[u] = base + u * step < end ? __ldg(f + base + u * step) : 0.0;
+#pragma unroll
+    for (int u = 0; u < kCheckUnroll; ++u) {
+      const int t = base + u * step;
+      if (t >= end) break;
+      if (!isfinite(v[u])) non_finite = 1;
+      if (t % (B + 1) == 0 && v[u] == 0.0) zero_pivot = 1;  // diagonal entries: t = c * B + c
+    }
   }
   non_finite = __syncthreads_or(non_finite);
   zero_pivot = __syncthreads_or(zero_pivot);
@@ -572,6 +583,7 @@ void DeviceBcr::factorize(const double* A, long D, long B, void* stream_ptr) {
   if (A == nullptr) throw std::invalid_argument("DeviceBcr::factorize: A is a null device pointer");
   // cuBLAS takes int sizes: the rows of a right-hand side (D B) are its leading dimension.
   to_int(static_cast<std::size_t>(D) * static_cast<std::size_t>(B), "D * B");
+  to_int(static_cast<std::size_t>(B) * static_cast<std::size_t>(B), "B * B");  // and a block's entries (the check)
   const auto stream = static_cast<cudaStream_t>(stream_ptr);
   s.ensure_handle();
   s.bind_stream(stream);
