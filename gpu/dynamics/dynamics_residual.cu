@@ -22,11 +22,11 @@ constexpr int kThreads = 256;
 // holds) instead of 252, one block an SM. Measured on an H100 (2026-12-22, docs/performance.md "sixth
 // round"): the humanoid's evaluation at 1000 frames 0.72 -> 0.55 ms, a line-search trial 0.23 -> 0.16 ms;
 // the arithmetic is the same.
-__global__ void __launch_bounds__(kThreads, 2) dynamics_kernel(DeviceModelView m, const double* __restrict__ X, const double* __restrict__ Rg,
-                                const double* __restrict__ tg, const double* __restrict__ ag,
-                                const double* __restrict__ vg, bool derivatives, double* __restrict__ FD,
-                                double* __restrict__ D, double* __restrict__ force, double* __restrict__ penetration,
-                                double* __restrict__ position, double* __restrict__ psi_all) {
+__global__ void __launch_bounds__(kThreads, 2)
+    dynamics_kernel(DeviceModelView m, const double* __restrict__ X, const double* __restrict__ Rg,
+                    const double* __restrict__ tg, const double* __restrict__ ag, const double* __restrict__ vg,
+                    bool derivatives, double* __restrict__ FD, double* __restrict__ D, double* __restrict__ force,
+                    double* __restrict__ penetration, double* __restrict__ position, double* __restrict__ psi_all) {
   const int n = m.n, C = m.C;
   const int i = blockIdx.x;
   const int tid = threadIdx.x, nt = blockDim.x;
